@@ -36,6 +36,13 @@
 //    below that the difference of two floats of similar size is mostly round-off. "use_gradient":
 //    true uses HeightField::gradient when the field has an exact one (procedural fields; for
 //    tests).
+//  * "derivatives": "finite" (default, the above) | "filtered": h_u, h_v are the derivatives
+//    of the filtered lookup itself, returned by the same TextureSystem call as h (one lookup
+//    instead of four or five); fields that cannot differentiate their lookup (procedural
+//    ones) fall back to finite differences. Where the map is magnified (bicubic) it is the
+//    slope "central" finds, to under 1%; where it is minified OIIO differentiates the
+//    bilinear interpolation between MIP texels, a staircase around that slope (mean 8% of
+//    the largest slope at 2 texels per pixel: tests/textures/height_fields_test.cpp).
 //  * Every height lookup is filtered over the hit's footprint (sp.duvdx(), sp.duvdy()); a
 //    non-finite footprint becomes a point lookup.
 //  * The shading frame's s follows P'_u, so anisotropic materials turn with the bumps.
@@ -145,6 +152,12 @@ class BumpMaterial final : public Material {
         fixedStep_ = kMinStep;
       }
     }
+    const std::string derivatives = params.getString("derivatives", "finite");
+    if (derivatives == "filtered") {
+      filteredDerivatives_ = true;
+    } else if (derivatives != "finite") {
+      params.fail("'derivatives' must be \"finite\" or \"filtered\", got \"" + derivatives + "\"");
+    }
     normalVariation_ = params.getBool("normal_variation", true);
     useGradient_ = params.getBool("use_gradient", false);
     fixes_ = normalfix::Options::fromParams(params);
@@ -206,11 +219,14 @@ class BumpMaterial final : public Material {
       nv = sp.dndv - n * glm::dot(n, sp.dndv);
       if (!isFinite(nu) || !isFinite(nv)) nu = nv = vec3(0.0f);
     }
-    const bool needCentre = !central_ || nu != vec3(0.0f) || nv != vec3(0.0f);
-    const float h0 = needCentre ? h(uv) : 0.0f;
-
+    float h0 = 0.0f;
     vec2 gradient;
-    if (!(useGradient_ && height_->gradient(uv, &gradient))) {
+    const bool filtered =
+        filteredDerivatives_ && height_->evalWithGradient(uv, duvdx, duvdy, &h0, &gradient);
+    const bool needCentre = !central_ || nu != vec3(0.0f) || nv != vec3(0.0f);
+    if (!filtered && needCentre) h0 = h(uv);
+
+    if (!filtered && !(useGradient_ && height_->gradient(uv, &gradient))) {
       if (central_) {
         gradient.x = (h(uv + vec2(du, 0.0f)) - h(uv - vec2(du, 0.0f))) / (2.0f * du);
         gradient.y = (h(uv + vec2(0.0f, dv)) - h(uv - vec2(0.0f, dv))) / (2.0f * dv);
@@ -243,6 +259,7 @@ class BumpMaterial final : public Material {
   float fixedStep_ = 0.0f;  // 0: from the footprint
   bool normalVariation_ = true;
   bool useGradient_ = false;
+  bool filteredDerivatives_ = false;
   normalfix::Options fixes_;
   ObjectWarnings warnings_;
 };

@@ -419,6 +419,8 @@ def series_name(row, stepped):
     name = row["method"]
     if name in stepped and _finite(row.get("step")) is not None:
         name += f" (step {fmt(row['step'])})"
+    if row.get("fix"):
+        name += f" [{row['fix']}]"
     return name
 
 
@@ -429,6 +431,8 @@ def series_label(row, stepped, with_rate=True):
         name += f", {fmt(rate)} px/edge"
     if row["method"] in stepped and _finite(row.get("step")) is not None:
         name += f", step {fmt(row['step'])}"
+    if row.get("fix"):
+        name += f", {row['fix']}"
     return name
 
 
@@ -511,7 +515,7 @@ def silhouette_failures(rows, swept, threshold, stepped):
 def budget_entry(row, time_col, error_col):
     if row is None:
         return None
-    return {"method": row["method"], "key": row["key"],
+    return {"method": row["method"], "fix": row.get("fix") or None, "key": row["key"],
             "spp": json_number(row.get("spp")),
             "dicing_rate": json_number(row.get("dicing_rate")),
             "time": json_number(row.get(time_col)),
@@ -621,7 +625,7 @@ def chart_time_vs_error(rows, time_col, error_col, title, base):
         step = _finite(row.get("step")) if row["method"] in stepped else None
         key = (method_sort_key(row["method"]), row["method"],
                math.inf if rate is None else rate,
-               math.inf if step is None else step)
+               math.inf if step is None else step, row.get("fix") or "")
         series.setdefault(key, []).append(row)
     variants = Counter(k[1] for k in series)
     seen = Counter()

@@ -185,6 +185,35 @@ TEST_F(BumpTest, StepComesFromTheFootprint) {
   EXPECT_NEAR(at[2].y - uv.y, 0.001f, kUlps);
 }
 
+// "derivatives": "filtered" takes h and its gradient from one lookup when the field can
+// differentiate its filtered lookup (image fields), and finite differences otherwise.
+TEST_F(BumpTest, FilteredDerivativesUseOneLookupOrFallBack) {
+  const Material& filtered = *context_.create(bumpSpec({{"derivatives", "filtered"}}));
+  const Material& finite = *context_.create(bumpSpec());
+  const ShadingPoint sp = planePoint(vec2(0.31f, 0.72f), kLu, kLv, 0.002f);
+
+  // This field cannot: the same lookups and the same normal as finite differences.
+  sines_->evaluatedAt.clear();
+  const vec3 fallback = shadedNormal(filtered, sp);
+  const size_t fallbackLookups = sines_->evaluatedAt.size();
+  sines_->evaluatedAt.clear();
+  EXPECT_EQ(fallback, shadedNormal(finite, sp));
+  EXPECT_EQ(fallbackLookups, sines_->evaluatedAt.size());
+  EXPECT_GE(fallbackLookups, 4u);
+
+  // This one can: one lookup, at the hit, with its footprint, and the exact normal.
+  sines_->filteredLookup = true;
+  sines_->evaluatedAt.clear();
+  const vec3 n = shadedNormal(filtered, sp);
+  ASSERT_EQ(sines_->evaluatedAt.size(), 1u);
+  EXPECT_EQ(sines_->evaluatedAt[0], sp.uv);
+  EXPECT_NE(sines_->lastDuvdx, vec2(0.0f));
+  EXPECT_LT(angleDegrees(glm::dvec3(n), analyticPlaneNormal(sp.uv, kLu, kLv)), 0.01);
+  const auto [mean, worst] = planeError(filtered);
+  EXPECT_LT(worst, 0.01);
+  sines_->filteredLookup = false;
+}
+
 TEST_F(BumpTest, ConstantHeightLeavesTheNormalAlone) {
   context_.addHeight("flat", std::make_unique<FunctionHeight>([](double, double) { return 0.37; },
                                                               nullptr, 0.01f, "flat"));
@@ -398,6 +427,7 @@ TEST_F(BumpTest, RejectsBadParameters) {
   EXPECT_THROW(context_.create({{"type", "bump"}, {"material", {{"type", "probe"}}}}), InputError);
   EXPECT_THROW(context_.create({{"type", "bump"}, {"height", "sines"}}), InputError);
   EXPECT_THROW(context_.create(bumpSpec({{"difference", "backward"}})), InputError);
+  EXPECT_THROW(context_.create(bumpSpec({{"derivatives", "analytic"}})), InputError);
   EXPECT_THROW(context_.create(bumpSpec({{"step", 0.0}})), InputError);
   EXPECT_THROW(context_.create(bumpSpec({{"step", -0.01}})), InputError);
   EXPECT_THROW(context_.create(bumpSpec({{"normal_variation", "yes"}})), InputError);

@@ -170,6 +170,20 @@ class BestUnderBudgetTest(unittest.TestCase):
         self.assertIsNone(study_charts.best_under_budget([], 10, "t", "e"))
 
 
+class SeriesTest(unittest.TestCase):
+    def test_fix_and_step_name_their_own_series(self):
+        bump = {"method": "bump", "step": 0.001, "fix": "filtered",
+                "dicing_rate": None}
+        self.assertEqual(study_charts.series_name(bump, {"bump"}),
+                         "bump (step 0.001) [filtered]")
+        self.assertEqual(study_charts.series_label(bump, {"bump"}),
+                         "bump, step 0.001, filtered")
+        plain = {"method": "displacement", "dicing_rate": 2.0, "fix": ""}
+        self.assertEqual(study_charts.series_name(plain, set()), "displacement")
+        self.assertEqual(study_charts.series_label(plain, set()),
+                         "displacement, 2 px/edge")
+
+
 class SceneSettingTest(unittest.TestCase):
     def test_full_grid_takes_the_middle(self):
         rows = [{"amplitude": a, "elevation_deg": e}
@@ -275,7 +289,7 @@ class EndToEndTest(unittest.TestCase):
         self.assertEqual(budgets["10"]["dicing_rate"], 1)
         self.assertEqual(budgets["10"]["time"], 8)
         self.assertEqual(budgets["60"],
-                         {"method": "displacement",
+                         {"method": "displacement", "fix": None,
                           "key": "displacement_spp16_rate1_ampl1",
                           "spp": 16, "dicing_rate": 1, "time": 30,
                           "error": 0.02})
@@ -316,7 +330,7 @@ class EndToEndTest(unittest.TestCase):
             budgets = json.load(f)["budgets"]
         self.assertEqual(budgets, {
             "0.1": None,
-            "5": {"method": "displacement",
+            "5": {"method": "displacement", "fix": None,
                   "key": "displacement_spp4_rate4_ampl1", "spp": 4,
                   "dicing_rate": 4, "time": 3, "error": 0.1}})
 

@@ -64,6 +64,13 @@ bool FunctionHeight::gradient(const vec2& uv, vec2* dhduv) const {
   return true;
 }
 
+bool FunctionHeight::evalWithGradient(const vec2& uv, const vec2& duvdx, const vec2& duvdy,
+                                      float* h, vec2* dhduv) const {
+  if (!filteredLookup || !gradient_) return false;
+  *h = eval(uv, duvdx, duvdy);
+  return gradient(uv, dhduv);
+}
+
 std::unique_ptr<FunctionHeight> makeSineHeight(double amplitude, double k) {
   const double w = 2.0 * M_PI * k;
   return std::make_unique<FunctionHeight>(

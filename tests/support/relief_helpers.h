@@ -37,9 +37,14 @@ class FunctionHeight final : public HeightField {
   FunctionHeight(Fn h, GradFn gradient, float featureSize, std::string name);
   float eval(const vec2& uv, const vec2& duvdx, const vec2& duvdy) const override;
   bool gradient(const vec2& uv, vec2* dhduv) const override;
+  // With `filteredLookup` set, answers like an image field: the value and exact gradient in
+  // one lookup (recorded in evaluatedAt, like eval).
+  bool evalWithGradient(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* h,
+                        vec2* dhduv) const override;
   float featureSize() const override { return featureSize_; }
   const char* describe() const override { return name_.c_str(); }
 
+  mutable bool filteredLookup = false;
   // Footprint passed to the last eval (to check that lookups are filtered).
   mutable vec2 lastDuvdx{0}, lastDuvdy{0};
   mutable std::vector<vec2> evaluatedAt;  // every uv looked up, in order

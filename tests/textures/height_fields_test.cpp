@@ -200,6 +200,72 @@ TEST(ImageHeight, TexelCentresFeatureSizeAndRelativePaths) {
   EXPECT_NEAR(r->eval(vec2(10.0f / 32, 0.5f), kPoint, kPoint), 0.25f + 0.5f * 9.5f / 31.0f, 1e-5f);
 }
 
+// The derivative of the filtered lookup (bump's "derivatives": "filtered") against central
+// differences of eval: on a ramp exactly the slope (also with uv_scale, which scales it), on
+// a smooth 2D image the same slopes where magnified, a staircase around them where minified.
+TEST(ImageHeight, FilteredGradientMatchesFiniteDifferences) {
+  std::vector<float> ramp(32 * 32);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) ramp[y * 32 + x] = 0.25f + 0.5f * x / 31.0f;
+  test::writeImage(test::scratchPath("ramp_gradient.exr"), 32, 32, 1, ramp, OIIO::TypeFloat);
+  for (float uvScale : {1.0f, 3.0f}) {
+    const auto r = make(json{{"type", "image"},
+                             {"file", "ramp_gradient.exr"},
+                             {"wrap", "clamp"},
+                             {"uv_scale", {uvScale, uvScale}}},
+                        2.0f);
+    float h = -1;
+    vec2 g(-1.0f);
+    const vec2 uv(10.3f / 32 / uvScale, 0.4f / uvScale);
+    ASSERT_TRUE(r->evalWithGradient(uv, kPoint, kPoint, &h, &g));
+    EXPECT_NEAR(h, r->eval(uv, kPoint, kPoint), 1e-6f);
+    // h = 2 (0.25 + 0.5 (32 s - 0.5) / 31), s = u * uvScale.
+    EXPECT_NEAR(g.x, 2.0f * 0.5f * 32 / 31 * uvScale, 1e-3f * uvScale) << uvScale;
+    EXPECT_NEAR(g.y, 0.0f, 1e-4f);
+  }
+
+  const int n = 64;
+  std::vector<float> wave(n * n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x)
+      wave[y * n + x] = 0.5f + 0.25f * std::sin(2 * M_PI * 2 * (x + 0.5) / n) *
+                                   std::cos(2 * M_PI * 3 * (y + 0.5) / n);
+  test::writeImage(test::scratchPath("wave_gradient.exr"), n, n, 1, wave, OIIO::TypeFloat);
+  const auto h = make(json{{"type", "image"}, {"file", "wave_gradient.exr"}});
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> U(0.0f, 1.0f);
+  const float slopeScale = 0.25f * 2 * M_PI * 3;  // the largest slope
+  for (float footprint : {0.0f, 0.5f / n, 2.0f / n}) {
+    const vec2 dx(footprint, 0), dy(0, footprint);
+    const float step = std::max(footprint, 0.25f / n);
+    double worst = 0, sum = 0;
+    for (int i = 0; i < 300; ++i) {
+      const vec2 uv(U(rng), U(rng));
+      float value;
+      vec2 g;
+      ASSERT_TRUE(h->evalWithGradient(uv, dx, dy, &value, &g));
+      const float fu =
+          (h->eval(uv + vec2(step, 0), dx, dy) - h->eval(uv - vec2(step, 0), dx, dy)) / (2 * step);
+      const float fv =
+          (h->eval(uv + vec2(0, step), dx, dy) - h->eval(uv - vec2(0, step), dx, dy)) / (2 * step);
+      worst = std::max(worst, double(glm::length(g - vec2(fu, fv))) / slopeScale);
+      sum += double(glm::length(g - vec2(fu, fv))) / slopeScale;
+    }
+    // Magnified (bicubic): the same slopes. Minified: OIIO differentiates the bilinear
+    // interpolation between MIP texels, a staircase around the smooth slope (measured: mean
+    // 8%, worst 26% of the largest slope at 2 texels per footprint).
+    const bool magnified = footprint * n < 1;
+    EXPECT_LT(worst, magnified ? 0.01 : 0.4) << "footprint " << footprint;
+    EXPECT_LT(sum / 300, magnified ? 0.005 : 0.15) << "footprint " << footprint;
+  }
+
+  // Procedural fields have no filtered lookup to differentiate: the caller falls back.
+  float value;
+  vec2 g;
+  EXPECT_FALSE(
+      make(json{{"type", "sines"}})->evalWithGradient(vec2(0.1f), kPoint, kPoint, &value, &g));
+}
+
 void expectInputError(const json& spec, const std::string& mustMention) {
   try {
     make(spec);

@@ -34,7 +34,7 @@
 
 namespace relief {
 
-inline constexpr int kPluginApiVersion = 1;
+inline constexpr int kPluginApiVersion = 2;  // 2: HeightField::evalWithGradient
 
 using glm::vec2;
 using glm::vec3;
@@ -235,6 +235,13 @@ class HeightField {
   virtual float eval(const vec2& uv, const vec2& duvdx, const vec2& duvdy) const = 0;
   // Exact ∂h/∂u, ∂h/∂v when the field is procedural; false for images.
   virtual bool gradient(const vec2& uv, vec2* dhduv) const { return false; }
+  // The filtered height and the derivative of that filtered lookup with respect to u and v,
+  // in one lookup (image fields: the TextureSystem differentiates its own filter); false
+  // when the field cannot, and the caller falls back to finite differences of eval().
+  virtual bool evalWithGradient(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* h,
+                                vec2* dhduv) const {
+    return false;
+  }
   // The smallest feature worth resolving, in UV units (a texel, or a fraction of a
   // wavelength): the default finite-difference step and the dicing limit.
   virtual float featureSize() const = 0;

@@ -310,24 +310,33 @@ class ImageHeight final : public KeyedHeightField {
   }
   float eval(const vec2& uv, const vec2& dx, const vec2& dy) const override {
     float v = 0;
-    if (adaptive_) {
-      // "auto": bicubic only where the map is magnified (footprint under a texel), where
-      // bilinear heights would give faceted finite-difference normals; bilinear elsewhere,
-      // where MIP filtering dominates — measured 20x cheaper per lookup on the flagship.
-      const vec2 texels(float(lookup_.width) * lookup_.uvScale.x,
-                        float(lookup_.height) * lookup_.uvScale.y);
-      const float fp = std::max(glm::length(dx * texels), glm::length(dy * texels));
-      (fp < 1.0f ? lookup_ : bilinear_).lookup(uv, dx, dy, &v);
-    } else {
-      lookup_.lookup(uv, dx, dy, &v);
-    }
+    lookupFor(dx, dy).lookup(uv, dx, dy, &v);
     return v * scale_;
+  }
+  bool evalWithGradient(const vec2& uv, const vec2& dx, const vec2& dy, float* h,
+                        vec2* dhduv) const override {
+    float v = 0, dv_du = 0, dv_dv = 0;
+    lookupFor(dx, dy).lookup(uv, dx, dy, &v, &dv_du, &dv_dv);
+    *h = v * scale_;
+    *dhduv = vec2(dv_du, dv_dv) * scale_;
+    return std::isfinite(dhduv->x) && std::isfinite(dhduv->y);
   }
   // One texel (after uv_scale).
   float featureSize() const override { return feature_; }
   std::string cacheKey() const override { return key_; }
 
  private:
+  const ImageLookup& lookupFor(const vec2& dx, const vec2& dy) const {
+    if (!adaptive_) return lookup_;
+    // "auto": bicubic only where the map is magnified (footprint under a texel), where
+    // bilinear heights would give faceted finite-difference normals; bilinear elsewhere,
+    // where MIP filtering dominates — measured 20x cheaper per lookup on the flagship.
+    const vec2 texels(float(lookup_.width) * lookup_.uvScale.x,
+                      float(lookup_.height) * lookup_.uvScale.y);
+    const float fp = std::max(glm::length(dx * texels), glm::length(dy * texels));
+    return fp < 1.0f ? lookup_ : bilinear_;
+  }
+
   ImageLookup lookup_, bilinear_;
   bool adaptive_ = false;
   float scale_, feature_;

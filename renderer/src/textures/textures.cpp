@@ -275,7 +275,8 @@ ImageLookup ImageLookup::open(const std::string& path, const std::string& where)
   return l;
 }
 
-void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out) const {
+void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out,
+                         float* dout_du, float* dout_dv) const {
   TextureOpt opt;
   opt.swrap = opt.twrap = static_cast<TextureOpt::Wrap>(wrap);
   opt.firstchannel = firstChannel;
@@ -288,7 +289,12 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
   opt.anisotropic = 8;
   const vec2 p = uv * uvScale, dx = duvdx * uvScale, dy = duvdy * uvScale;
   textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
-                           opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out);
+                           opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du, dout_dv);
+  // OIIO's derivatives are with respect to its (s, t) = uv · uvScale.
+  if (dout_du)
+    for (int c = 0; c < nchannels; ++c) dout_du[c] *= uvScale.x;
+  if (dout_dv)
+    for (int c = 0; c < nchannels; ++c) dout_dv[c] *= uvScale.y;
 }
 
 // ---------------------------------------------------------------------------------------

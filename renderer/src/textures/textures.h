@@ -51,8 +51,10 @@ struct ImageLookup {
   vec2 uvScale{1.0f};  // multiplies uv and its derivatives
 
   static ImageLookup open(const std::string& path, const std::string& where);
-  // Writes `nchannels` floats to out.
-  void lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out) const;
+  // Writes `nchannels` floats to out; with dout_du/dout_dv, also the derivatives of the
+  // filtered result with respect to u and v (OpenImageIO differentiates its filter).
+  void lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out,
+              float* dout_du = nullptr, float* dout_dv = nullptr) const;
 };
 
 // TextureSystem statistics (cache hits, memory, files) for --verbose output.
