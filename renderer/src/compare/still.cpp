@@ -3,6 +3,7 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "compare/metrics.h"
@@ -39,6 +40,15 @@ OIIO::ImageBuf fromImage(const Image& rgb) {
   return buf;
 }
 
+// Pixel-exact enlargement (nearest neighbour) by an integer factor: small renders are shown
+// bigger so their captions fit above them, and every pixel stays visible as a block.
+OIIO::ImageBuf enlarged(const OIIO::ImageBuf& src, int factor) {
+  if (factor == 1) return src;
+  const OIIO::ROI roi(0, src.spec().width * factor, 0, src.spec().height * factor, 0, 1, 0,
+                      src.nchannels());
+  return OIIO::ImageBufAlgo::resample(src, /*interpolate=*/false, roi);
+}
+
 bool covered(const Image& img, int x, int y) {
   const int a = img.channelIndex("A");
   return a < 0 || img.at(x, y, a) >= 0.5f;
@@ -48,7 +58,11 @@ bool covered(const Image& img, int x, int y) {
 
 void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& reference,
                           const std::string& heading, const std::string& path) {
-  const int w = reference.width, h = reference.height, n = int(columns.size());
+  // Columns at least kMinColumn wide, so the widest caption ("0.09 s render (0.12 s total)",
+  // "displacement (reference)") fits: renders narrower than that are enlarged by an integer factor.
+  constexpr int kMinColumn = 260;
+  const int zoom = std::max(1, (kMinColumn + reference.width - 1) / reference.width);
+  const int w = reference.width * zoom, h = reference.height * zoom, n = int(columns.size());
   const int pad = 12, titleH = 30, captionLine = 18;
   size_t maxLines = 0;
   for (const auto& c : columns) maxLines = std::max(maxLines, c.caption.size());
@@ -88,10 +102,12 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
     text(x0, headH + 22, c.title, 20, ink, true);
     for (size_t l = 0; l < c.caption.size(); ++l)
       text(x0, headH + titleH + 12 + int(l) * captionLine, c.caption[l], 14, grey);
-    OIIO::ImageBufAlgo::paste(canvas, x0, row0, 0, 0, toDisplay(*c.image));
+    OIIO::ImageBufAlgo::paste(canvas, x0, row0, 0, 0, enlarged(toDisplay(*c.image), zoom));
     if (c.flipMap) {
-      OIIO::ImageBufAlgo::paste(canvas, x0, row1, 0, 0,
-                                fromImage(errorHeatmap(*c.flipMap, w, h, 1.0f)));
+      OIIO::ImageBufAlgo::paste(
+          canvas, x0, row1, 0, 0,
+          enlarged(fromImage(errorHeatmap(*c.flipMap, reference.width, reference.height, 1.0f)),
+                   zoom));
     } else {
       const float panel[3] = {0.93f, 0.93f, 0.94f};
       OIIO::ImageBufAlgo::fill(canvas, panel, OIIO::ROI(x0, x0 + w, row1, row1 + h));
@@ -101,15 +117,15 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
     // Silhouette overlay: the reference, dimmed, with this method's coverage differences.
     OIIO::ImageBuf overlay = toDisplay(reference, 0.55f);
     int64_t differing = 0;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
+    for (int y = 0; y < reference.height; ++y)
+      for (int x = 0; x < reference.width; ++x) {
         const bool r = covered(reference, x, y), t = covered(*c.image, x, y);
         if (r == t) continue;
         ++differing;
         const float magenta[3] = {1, 0, 0.85f}, cyan[3] = {0, 0.9f, 1};
         overlay.setpixel(x, y, r ? magenta : cyan, 3);
       }
-    OIIO::ImageBufAlgo::paste(canvas, x0, row2, 0, 0, overlay);
+    OIIO::ImageBufAlgo::paste(canvas, x0, row2, 0, 0, enlarged(overlay, zoom));
     text(x0 + 6, row2 + h + 18, std::to_string(differing) + " pixels differ", 15, grey);
   }
   // Colour bar for the heat maps.
