@@ -49,7 +49,8 @@ constexpr float kTilesTexels = 256.0f;
 // The flagship floor: an 8 × 8 plane with uv_scale 4, so |dP/du| = |dP/dv| = 2.
 constexpr float kPlaneWorldPerUv = 2.0f;
 
-const json kTilesHeight = {{"type", "image"}, {"file", "scenes/textures/tiles.png"}, {"scale", 0.06}};
+const json kTilesHeight = {
+    {"type", "image"}, {"file", "scenes/textures/tiles.png"}, {"scale", 0.06}};
 const json kBumpsHeight = {{"type", "bumps"}, {"frequency", 10}, {"radius", 0.42}, {"scale", 0.07}};
 const json kNoiseHeight = {{"type", "noise"}, {"frequency", 8}, {"octaves", 4}, {"scale", 0.05}};
 
@@ -128,11 +129,14 @@ std::vector<ShadingPoint> spherePoints(uint64_t seed = 3) {
     sp.hasUV = true;
     sp.p = r * n;
     sp.ng = sp.n = n;
-    sp.dpdu = 2.0f * kPi * r * vec3(-std::sin(theta) * std::sin(phi), 0, std::sin(theta) * std::cos(phi));
-    sp.dpdv = kPi * r * vec3(std::cos(theta) * std::cos(phi), -std::sin(theta), std::cos(theta) * std::sin(phi));
+    sp.dpdu =
+        2.0f * kPi * r * vec3(-std::sin(theta) * std::sin(phi), 0, std::sin(theta) * std::cos(phi));
+    sp.dpdv =
+        kPi * r *
+        vec3(std::cos(theta) * std::cos(phi), -std::sin(theta), std::cos(theta) * std::sin(phi));
     sp.dndu = sp.dpdu / r;
     sp.dndv = sp.dpdv / r;
-    sp.wo = n;  // roughly facing the camera
+    sp.wo = n;                    // roughly facing the camera
     const float pixel = 0.0095f;  // world size of a flagship pixel at the ball
     sp.hasDifferentials = true;
     sp.dudx = pixel / glm::length(sp.dpdu);
@@ -293,25 +297,37 @@ void registerAll() {
                       points);
     RegisterBenchmark(("Shade/plane_" + s + "/bump_tiles").c_str(), shade,
                       [] { return bumpOf(kDiffuse, kTilesHeight); }, points);
+    RegisterBenchmark(("Shade/plane_" + s + "/bump_tiles_filtered").c_str(), shade,
+                      [] {
+                        json spec = bumpOf(kDiffuse, kTilesHeight);
+                        spec["derivatives"] =
+                            "filtered";  // one lookup: the filtered lookup's own derivative
+                        return spec;
+                      },
+                      points);
     RegisterBenchmark(("Shade/plane_" + s + "/bump_noise").c_str(), shade,
                       [] { return bumpOf(kDiffuse, kNoiseHeight); }, points);
     RegisterBenchmark(("Shade/plane_" + s + "/normalmap_tiles").c_str(), shade,
                       [] { return normalMapOf(kDiffuse, kTilesHeight, kPlaneWorldPerUv); }, points);
   }
   const float sphereWorldPerUv = std::sqrt(4.0f * kPi * 0.75f * 0.75f);  // sqrt(area / 1)
-  RegisterBenchmark("Shade/sphere/diffuse", shade, [] { return kDiffuse; },
-                    [] { return spherePoints(); });
-  RegisterBenchmark("Shade/sphere/plastic", shade, [] { return kPlastic; },
-                    [] { return spherePoints(); });
-  RegisterBenchmark("Shade/sphere/bump_bumps_diffuse", shade,
-                    [] { return bumpOf(kDiffuse, kBumpsHeight); }, [] { return spherePoints(); });
-  RegisterBenchmark("Shade/sphere/bump_bumps_plastic", shade,
-                    [] { return bumpOf(kPlastic, kBumpsHeight); }, [] { return spherePoints(); });
-  RegisterBenchmark("Shade/sphere/bump_noise_diffuse", shade,
-                    [] { return bumpOf(kDiffuse, kNoiseHeight); }, [] { return spherePoints(); });
-  RegisterBenchmark("Shade/sphere/normalmap_bumps_plastic", shade,
-                    [=] { return normalMapOf(kPlastic, kBumpsHeight, sphereWorldPerUv); },
-                    [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/diffuse", shade, [] { return kDiffuse; }, [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/plastic", shade, [] { return kPlastic; }, [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/bump_bumps_diffuse", shade, [] { return bumpOf(kDiffuse, kBumpsHeight); },
+      [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/bump_bumps_plastic", shade, [] { return bumpOf(kPlastic, kBumpsHeight); },
+      [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/bump_noise_diffuse", shade, [] { return bumpOf(kDiffuse, kNoiseHeight); },
+      [] { return spherePoints(); });
+  RegisterBenchmark(
+      "Shade/sphere/normalmap_bumps_plastic", shade,
+      [=] { return normalMapOf(kPlastic, kBumpsHeight, sphereWorldPerUv); },
+      [] { return spherePoints(); });
 
   // BSDFs.
   struct Named {
