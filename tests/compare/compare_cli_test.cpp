@@ -24,24 +24,7 @@ const char* const kMethods[] = {"none", "bump", "normal", "displacement"};
 
 // A bumpy ball on a floor, with or without the ball's relief.
 json ballScene(bool withRelief) {
-  json ball = {{"type", "diffuse"}, {"color", {0.3, 0.5, 0.8}}};
-  if (withRelief)
-    ball["relief"] = {{"height", {{"type", "bumps"}, {"frequency", 6}, {"radius", 0.4}}},
-                      {"scale", 0.08}};
-  return json{{"render", {{"width", 320}, {"height", 240}, {"spp", 16}, {"integrator", "whitted"}}},
-              {"camera", {{"position", {0, 0.8, 3}}, {"look_at", {0, 0.5, 0}}, {"fov", 40}}},
-              {"materials", {{"ball", ball}, {"floor", {{"type", "diffuse"}, {"color", 0.6}}}}},
-              {"lights",
-               {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.4}}, {"irradiance", 2.5}},
-                {{"type", "environment"}, {"radiance", 0.2}}}},
-              {"objects",
-               {{{"type", "plane"}, {"size", 6}, {"material", "floor"}},
-                {{"type", "sphere"},
-                 {"radius", 0.5},
-                 {"segments", 24},
-                 {"rings", 12},
-                 {"position", {0, 0.5, 0}},
-                 {"material", "ball"}}}}};
+  return bumpyBallScene(320, 240, 16, "whitted", withRelief ? 0.08 : 0.0);
 }
 
 class CompareCli : public ::testing::Test {

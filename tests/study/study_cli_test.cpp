@@ -22,27 +22,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 json ballScene() {
-  return json{
-      {"render", {{"width", 64}, {"height", 48}, {"spp", 2}, {"integrator", "path"}}},
-      {"camera", {{"position", {0, 0.8, 3}}, {"look_at", {0, 0.5, 0}}, {"fov", 40}}},
-      {"materials",
-       {{"ball",
-         {{"type", "diffuse"},
-          {"color", {0.3, 0.5, 0.8}},
-          {"relief",
-           {{"height", {{"type", "bumps"}, {"frequency", 6}, {"radius", 0.4}}}, {"scale", 0.06}}}}},
-        {"floor", {{"type", "diffuse"}, {"color", 0.6}}}}},
-      {"lights",
-       {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.4}}, {"irradiance", 2.5}},
-        {{"type", "environment"}, {"radiance", 0.2}}}},
-      {"objects",
-       {{{"type", "plane"}, {"size", 6}, {"material", "floor"}},
-        {{"type", "sphere"},
-         {"radius", 0.5},
-         {"segments", 24},
-         {"rings", 12},
-         {"position", {0, 0.5, 0}},
-         {"material", "ball"}}}}};
+  return bumpyBallScene(64, 48, 2, "path", 0.06);
 }
 
 struct Csv {
@@ -111,11 +91,28 @@ TEST_F(StudyCli, TinyStudyWritesRowsRendersChartsAndIndex) {
 
   const Csv csv = readCsv(out / "results.csv");
   ASSERT_TRUE(csv.wellFormed);
-  for (const char* col :
-       {"method", "spp", "dicing_rate", "amplitude", "elevation_deg", "frequency", "render_s",
-        "total_s", "rays_per_s", "triangles", "peak_memory_bytes", "rmse", "relmse", "flip",
-        "silhouette_pixels", "silhouette_iou", "interior_rmse", "scene", "fix", "black_pixels",
-        "nan_pixels", "energy"})
+  for (const char* col : {"method",
+                          "spp",
+                          "dicing_rate",
+                          "amplitude",
+                          "elevation_deg",
+                          "frequency",
+                          "render_s",
+                          "total_s",
+                          "rays_per_s",
+                          "triangles",
+                          "peak_memory_bytes",
+                          "rmse",
+                          "relmse",
+                          "flip",
+                          "silhouette_pixels",
+                          "silhouette_iou",
+                          "interior_rmse",
+                          "scene",
+                          "fix",
+                          "black_pixels",
+                          "nan_pixels",
+                          "energy"})
     EXPECT_NE(std::find(csv.header.begin(), csv.header.end(), col), csv.header.end()) << col;
   ASSERT_EQ(csv.rows.size(), 4u);
   std::set<std::pair<std::string, std::string>> seen;

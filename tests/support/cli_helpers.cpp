@@ -302,6 +302,30 @@ GltfMeshData cubeMesh(float halfSize) {
 // ---------------------------------------------------------------------------------------
 // Rendering through the C++ API.
 
+nlohmann::json bumpyBallScene(int width, int height, int spp, const std::string& integrator,
+                              double reliefScale) {
+  using nlohmann::json;
+  json ball = {{"type", "diffuse"}, {"color", {0.3, 0.5, 0.8}}};
+  if (reliefScale > 0)
+    ball["relief"] = {{"height", {{"type", "bumps"}, {"frequency", 6}, {"radius", 0.4}}},
+                      {"scale", reliefScale}};
+  return json{
+      {"render", {{"width", width}, {"height", height}, {"spp", spp}, {"integrator", integrator}}},
+      {"camera", {{"position", {0, 0.8, 3}}, {"look_at", {0, 0.5, 0}}, {"fov", 40}}},
+      {"materials", {{"ball", ball}, {"floor", {{"type", "diffuse"}, {"color", 0.6}}}}},
+      {"lights",
+       {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.4}}, {"irradiance", 2.5}},
+        {{"type", "environment"}, {"radiance", 0.2}}}},
+      {"objects",
+       {{{"type", "plane"}, {"size", 6}, {"material", "floor"}},
+        {{"type", "sphere"},
+         {"radius", 0.5},
+         {"segments", 24},
+         {"rings", 12},
+         {"position", {0, 0.5, 0}},
+         {"material", "ball"}}}}};
+}
+
 RenderResult renderSceneJson(const nlohmann::json& scene, const TempDir& dir,
                              const SceneOverrides& overrides) {
   const std::string path = writeSceneFile(dir / "scene.json", scene);

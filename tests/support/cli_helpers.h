@@ -111,6 +111,11 @@ GltfMeshData cubeMesh(float halfSize = 0.5f);
 // ---------------------------------------------------------------------------------------
 // Rendering through the C++ API.
 
+// A small test scene: a diffuse ball on a floor under a sun and a sky. With reliefScale > 0
+// the ball carries procedural bumps of that height (scene units); 0 leaves it smooth.
+nlohmann::json bumpyBallScene(int width, int height, int spp, const std::string& integrator,
+                              double reliefScale);
+
 struct RenderResult {
   Image image;
   RenderStats stats;
