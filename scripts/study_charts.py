@@ -600,9 +600,11 @@ def x_scale(axis, values):
 
 def short_tick(value, _pos=None):
     """Tick text: 0.05, 2, 300, 20k, 1.5M."""
-    for limit, suffix in ((1e9, "G"), (1e6, "M"), (1e4, "k")):
-        if abs(value) >= limit:
-            return f"{value / limit:g}{suffix}"
+    # (threshold, unit, suffix): thousands from 10k up, so that 5000 stays "5000".
+    for threshold, unit, suffix in ((1e9, 1e9, "G"), (1e6, 1e6, "M"),
+                                    (1e4, 1e3, "k")):
+        if abs(value) >= threshold:
+            return f"{value / unit:g}{suffix}"
     return f"{value:g}"
 
 

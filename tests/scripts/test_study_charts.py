@@ -184,6 +184,14 @@ class SeriesTest(unittest.TestCase):
                          "displacement, 2 px/edge")
 
 
+class TickTest(unittest.TestCase):
+    def test_short_tick_keeps_the_value(self):
+        cases = {0.05: "0.05", 2: "2", 5000: "5000", 20000: "20k",
+                 500000: "500k", 1.5e6: "1.5M", 2e9: "2G"}
+        for value, text in cases.items():
+            self.assertEqual(study_charts.short_tick(value), text, value)
+
+
 class SceneSettingTest(unittest.TestCase):
     def test_full_grid_takes_the_middle(self):
         rows = [{"amplitude": a, "elevation_deg": e}
