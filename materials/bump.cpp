@@ -82,16 +82,19 @@
 // Missing UVs (sp.hasUV false) or a degenerate parametrisation (P_u, P_v parallel or zero):
 // the height field cannot be differentiated, so the surface is shaded unbumped and a warning
 // naming the object is printed once.
+//
+// On the hybrid method's coarse displaced mesh (sp.hasGeometryHeight) the normal is perturbed
+// by the height the mesh misses, h − h_geometry. The computation is in relief/height_shading.h,
+// shared with `parallax` and `pom`.
+#include <relief/height_shading.h>
 #include <relief/normal_fixes.h>
 #include <relief/plugin.h>
 
 #include <atomic>
-#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <set>
 #include <string>
-#include <utility>
 
 namespace {
 
@@ -119,47 +122,14 @@ class ObjectWarnings {
   mutable std::atomic<uint64_t> last_{~uint64_t(0)};
 };
 
-bool isFinite(const vec2& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y);
-}
-bool isFinite(const vec3& v) {
-  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-}
-
 class BumpMaterial final : public Material {
  public:
-  static constexpr float kMinStep = 1e-5f;
-
   explicit BumpMaterial(const Params& params) {
     height_ = params.getHeight("height");
     if (!height_) params.fail("'bump' needs a \"height\" field");
     nested_ = params.getMaterial("material");
     if (!nested_) params.fail("'bump' needs the \"material\" it perturbs");
-    const std::string difference = params.getString("difference", "central");
-    if (difference == "central") {
-      central_ = true;
-    } else if (difference == "forward") {
-      central_ = false;
-    } else {
-      params.fail("'difference' must be \"central\" or \"forward\", got \"" + difference + "\"");
-    }
-    if (params.has("step")) {
-      fixedStep_ = params.getFloat("step", 0.0f);
-      if (!(fixedStep_ > 0.0f)) params.fail("'step' must be a positive UV distance");
-      if (fixedStep_ < kMinStep) {
-        params.warn("'step' " + std::to_string(fixedStep_) +
-                    " is below the round-off limit; using " + std::to_string(kMinStep));
-        fixedStep_ = kMinStep;
-      }
-    }
-    const std::string derivatives = params.getString("derivatives", "finite");
-    if (derivatives == "filtered") {
-      filteredDerivatives_ = true;
-    } else if (derivatives != "finite") {
-      params.fail("'derivatives' must be \"finite\" or \"filtered\", got \"" + derivatives + "\"");
-    }
-    normalVariation_ = params.getBool("normal_variation", true);
-    useGradient_ = params.getBool("use_gradient", false);
+    settings_ = heightshading::BumpSettings::fromParams(params);
     fixes_ = normalfix::Options::fromParams(params);
   }
 
@@ -170,7 +140,13 @@ class BumpMaterial final : public Material {
       return nested_->bsdf(sp, arena);
     }
     vec3 normal, tangent;
-    if (!perturb(sp, &normal, &tangent)) return nested_->bsdf(sp, arena);
+    if (heightshading::bumpNormal(*height_, sp, settings_, &normal, &tangent) !=
+        heightshading::BumpResult::kBumped) {
+      warnings_.warn(ObjectWarnings::kDegenerateUV, sp.objectId,
+                     "has degenerate UVs (dP/du, dP/dv parallel, zero or not finite): "
+                     "shading it unbumped");
+      return nested_->bsdf(sp, arena);
+    }
     // The wrapped material sees N' (after the fixes) with its frame's s along P'_u.
     return normalfix::shadePerturbed(*nested_, sp, normal, tangent, fixes_, arena);
   }
@@ -180,86 +156,9 @@ class BumpMaterial final : public Material {
   Color averageEmission() const override { return nested_->averageEmission(); }
 
  private:
-  float stepFor(float dadx, float dady) const {
-    if (fixedStep_ > 0.0f) return fixedStep_;
-    float step = 0.5f * (std::fabs(dadx) + std::fabs(dady));
-    if (!(step > 0.0f) || !std::isfinite(step)) step = height_->featureSize();
-    // Also catches a featureSize() that is 0, negative, NaN or infinite.
-    if (!(step >= kMinStep) || !std::isfinite(step)) step = kMinStep;
-    return step;
-  }
-
-  // The bumped normal and the tangent P'_u; false when the surface cannot be bumped here
-  // (degenerate parametrisation), in which case the wrapped material sees sp unchanged.
-  bool perturb(const ShadingPoint& sp, vec3* normal, vec3* tangent) const {
-    const vec3 n = sp.n;
-    const vec3 pu = sp.dpdu - n * glm::dot(n, sp.dpdu);
-    const vec3 pv = sp.dpdv - n * glm::dot(n, sp.dpdv);
-    const float lu = glm::length(pu), lv = glm::length(pv);
-    const float area = glm::dot(glm::cross(pu, pv), n);
-    // Also false for zero or non-finite derivatives; 1e-6 ≈ P_u and P_v within 1e-6 rad.
-    if (!(std::fabs(area) > 1e-6f * lu * lv) || !std::isfinite(area)) {
-      warnings_.warn(ObjectWarnings::kDegenerateUV, sp.objectId,
-                     "has degenerate UVs (dP/du, dP/dv parallel, zero or not finite): "
-                     "shading it unbumped");
-      return false;
-    }
-
-    vec2 duvdx = sp.duvdx(), duvdy = sp.duvdy();
-    if (!sp.hasDifferentials || !isFinite(duvdx) || !isFinite(duvdy)) duvdx = duvdy = vec2(0.0f);
-    const float du = stepFor(duvdx.x, duvdy.x);
-    const float dv = stepFor(duvdx.y, duvdy.y);
-    const vec2 uv = sp.uv;
-    auto h = [&](const vec2& at) { return height_->eval(at, duvdx, duvdy); };
-
-    // N̂_u, N̂_v: only the tangential part of dN/du changes the direction of a unit normal.
-    vec3 nu(0.0f), nv(0.0f);
-    if (normalVariation_) {
-      nu = sp.dndu - n * glm::dot(n, sp.dndu);
-      nv = sp.dndv - n * glm::dot(n, sp.dndv);
-      if (!isFinite(nu) || !isFinite(nv)) nu = nv = vec3(0.0f);
-    }
-    float h0 = 0.0f;
-    vec2 gradient;
-    const bool filtered =
-        filteredDerivatives_ && height_->evalWithGradient(uv, duvdx, duvdy, &h0, &gradient);
-    const bool needCentre = !central_ || nu != vec3(0.0f) || nv != vec3(0.0f);
-    if (!filtered && needCentre) h0 = h(uv);
-
-    if (!filtered && !(useGradient_ && height_->gradient(uv, &gradient))) {
-      if (central_) {
-        gradient.x = (h(uv + vec2(du, 0.0f)) - h(uv - vec2(du, 0.0f))) / (2.0f * du);
-        gradient.y = (h(uv + vec2(0.0f, dv)) - h(uv - vec2(0.0f, dv))) / (2.0f * dv);
-      } else {
-        gradient.x = (h(uv + vec2(du, 0.0f)) - h0) / du;
-        gradient.y = (h(uv + vec2(0.0f, dv)) - h0) / dv;
-      }
-    }
-
-    // P'_u / |P_u| and P'_v / |P_v|: same directions, scale-free (no overflow for tiny or
-    // huge parametrisations).
-    const vec3 tu = (pu + gradient.x * n + h0 * nu) / lu;
-    const vec3 tv = (pv + gradient.y * n + h0 * nv) / lv;
-    vec3 bumped = glm::cross(tu, tv);
-    if (area < 0.0f) bumped = -bumped;
-    const float len2 = glm::dot(bumped, bumped);
-    if (!(len2 > 0.0f) || !std::isfinite(len2)) {
-      *normal = n;
-      *tangent = sp.dpdu;
-      return true;
-    }
-    *normal = bumped / std::sqrt(len2);
-    *tangent = tu;
-    return true;
-  }
-
   const HeightField* height_ = nullptr;
   const Material* nested_ = nullptr;
-  bool central_ = true;
-  float fixedStep_ = 0.0f;  // 0: from the footprint
-  bool normalVariation_ = true;
-  bool useGradient_ = false;
-  bool filteredDerivatives_ = false;
+  heightshading::BumpSettings settings_;
   normalfix::Options fixes_;
   ObjectWarnings warnings_;
 };

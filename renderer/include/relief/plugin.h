@@ -34,7 +34,8 @@
 
 namespace relief {
 
-inline constexpr int kPluginApiVersion = 2;  // 2: HeightField::evalWithGradient
+// 2: HeightField::evalWithGradient and range, ShadingPoint::geometryHeight.
+inline constexpr int kPluginApiVersion = 2;
 
 using glm::vec2;
 using glm::vec3;
@@ -145,6 +146,13 @@ struct ShadingPoint {
   float dudx = 0, dvdx = 0, dudy = 0, dvdy = 0;
   bool hasDifferentials = false;
 
+  // The part of the relief's height the geometry already carries (the hybrid method: a coarse
+  // displaced mesh): h at the vertices, interpolated over the triangle, and its constant UV
+  // gradient there. Relief wrappers perturb the normal by the rest (relief/height_shading.h).
+  float geometryHeight = 0;
+  vec2 geometryHeightGradient{0};
+  bool hasGeometryHeight = false;
+
   bool frontFace = true;  // dot(wo, ng) > 0
   Frame frame;            // shading frame: frame.n == n, frame.s along dpdu
   uint32_t objectId = 0;  // for warnings only
@@ -245,6 +253,9 @@ class HeightField {
   // The smallest feature worth resolving, in UV units (a texel, or a fraction of a
   // wavelength): the default finite-difference step and the dicing limit.
   virtual float featureSize() const = 0;
+  // Bounds of h over the whole field (scene units): the shell parallax occlusion mapping
+  // marches through. False when unknown.
+  virtual bool range(float* lo, float* hi) const { return false; }
   virtual const char* describe() const = 0;
 };
 

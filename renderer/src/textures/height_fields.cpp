@@ -2,6 +2,8 @@
 // shared TextureSystem) and procedural fields (sines, spherical bumps, tileable gradient-noise
 // fBm, constant) with exact analytic gradients, so the three techniques can be compared on
 // a field whose true derivatives are known. Every value is the field's value times `scale`.
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/texture.h>
 
 #include <algorithm>
@@ -9,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
 #include <set>
 #include <string>
 
@@ -106,6 +109,10 @@ class ConstantHeight final : public KeyedHeightField {
   }
   // No features at all: any step resolves it; 1 keeps dicing from subdividing.
   float featureSize() const override { return 1.0f; }
+  bool range(float* lo, float* hi) const override {
+    *lo = *hi = h_;
+    return true;
+  }
   std::string cacheKey() const override { return key_; }
 
  private:
@@ -141,6 +148,11 @@ class SinesHeight final : public KeyedHeightField {
   // A·(1 − cos(π/8)) ≈ 8% of the amplitude and a central difference's slope error
   // (1 − sinc(2π/8)) ≈ 10%; finer steps only matter for exactness tests.
   float featureSize() const override { return 1.0f / (8.0f * k_); }
+  bool range(float* lo, float* hi) const override {
+    *hi = std::abs(amp_);
+    *lo = -*hi;
+    return true;
+  }
   std::string cacheKey() const override { return key_; }
 
  private:
@@ -184,6 +196,11 @@ class BumpsHeight final : public KeyedHeightField {
   // A cap is 2r/k ≈ 0.8/k across; 1/(16k) puts ~13 samples across it, enough to follow
   // its curvature away from the rim.
   float featureSize() const override { return 1.0f / (16.0f * k_); }
+  bool range(float* lo, float* hi) const override {  // caps rise from 0 to A (or sink to it)
+    *lo = std::min(0.0f, amp_);
+    *hi = std::max(0.0f, amp_);
+    return true;
+  }
   std::string cacheKey() const override { return key_; }
 
  private:
@@ -210,6 +227,7 @@ class NoiseHeight final : public KeyedHeightField {
     float weights = 0, w = 1;
     for (int i = 0; i < octaves; ++i, w *= gain) weights += w;
     norm_ = amplitude * scale * std::sqrt(2.0f) / weights;
+    bound_ = std::abs(amplitude * scale);
     description_ = "noise(seed=" + std::to_string(seed) + ", k=" + std::to_string(frequency) +
                    ", octaves=" + std::to_string(octaves) + ", A=" + fmt(amplitude) + ") x " +
                    fmt(scale);
@@ -229,6 +247,11 @@ class NoiseHeight final : public KeyedHeightField {
   // wavelength of noise, so 1/8 of it resolves the finest detail.
   float featureSize() const override {
     return 1.0f / (8.0f * static_cast<float>(k_) * std::ldexp(1.0f, octaves_ - 1));
+  }
+  bool range(float* lo, float* hi) const override {
+    *lo = -bound_;
+    *hi = bound_;
+    return true;
   }
   std::string cacheKey() const override { return key_; }
 
@@ -286,7 +309,7 @@ class NoiseHeight final : public KeyedHeightField {
   }
   uint32_t seed_;
   int k_, octaves_;
-  float gain_, norm_;
+  float gain_, norm_, bound_ = 0;
   std::string key_;
 };
 
@@ -323,6 +346,24 @@ class ImageHeight final : public KeyedHeightField {
   }
   // One texel (after uv_scale).
   float featureSize() const override { return feature_; }
+  // The file's smallest and largest value in the channel, times the scale: read once, when
+  // first asked (only parallax occlusion mapping asks).
+  bool range(float* lo, float* hi) const override {
+    std::call_once(rangeOnce_, [this] {
+      OIIO::ImageBuf image(lookup_.path);
+      const auto stats = OIIO::ImageBufAlgo::computePixelStats(image);
+      const size_t c = size_t(lookup_.firstChannel);
+      if (!image.has_error() && c < stats.min.size() && c < stats.max.size()) {
+        const float a = stats.min[c] * scale_, b = stats.max[c] * scale_;
+        rangeLo_ = std::min(a, b);
+        rangeHi_ = std::max(a, b);
+        hasRange_ = std::isfinite(rangeLo_) && std::isfinite(rangeHi_);
+      }
+    });
+    *lo = rangeLo_;
+    *hi = rangeHi_;
+    return hasRange_;
+  }
   std::string cacheKey() const override { return key_; }
 
  private:
@@ -338,6 +379,9 @@ class ImageHeight final : public KeyedHeightField {
   }
 
   ImageLookup lookup_, bilinear_;
+  mutable std::once_flag rangeOnce_;
+  mutable float rangeLo_ = 0, rangeHi_ = 0;
+  mutable bool hasRange_ = false;
   bool adaptive_ = false;
   float scale_, feature_;
   std::string key_;

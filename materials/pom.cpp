@@ -1,0 +1,211 @@
+// `pom`: steep parallax / parallax occlusion mapping (Kaneko 2001 → McGuire & McGuire 2005,
+// Tatarchuk 2006) as a wrapper material — the seed slides' "Steep Parallax Mapping" in the
+// "Comparison" line-up, on the same height field and scale as the other methods.
+//
+// The relief is a shell over the base surface, between the height field's bounds lo ≤ h ≤ hi
+// (HeightField::range). The view ray, continued below the hit P, is followed through the
+// shell in the tangent frame: at height z above the base it is at
+//     uv(z) = uv + z · d,   d = (wo_t / (wo · N̂)) in UV (wo_t: wo's tangential part),
+// entering at z = hi and leaving at z = lo. Steps:
+//  1. March z from hi down to lo in n equal steps, n from the view angle and the footprint:
+//     the march covers |d|·(hi − lo) in UV, and a step should be no longer than the pixel's
+//     footprint (or the field's feature size, if larger): n = that length / that size, clamped
+//     to ["min_steps", "max_steps"] (default 8, 64).
+//  2. The first step where the ray is at or below the height (z ≤ h(uv(z))) brackets the hit;
+//     it is refined by the secant between the last two steps (Tatarchuk's linear refinement).
+//  3. The wrapped material is shaded at uv(z*) with the bump normal of the same height there
+//     (bump's options and fixes apply): its textures move with the relief.
+//  4. Self-shadowing ("self_shadow", default true): for every direction wi the BSDF is asked
+//     about (light samples, and its own samples), the shell is marched from the found point
+//     toward wi; a height above the ray means the relief shadows itself there and the BSDF
+//     returns 0. It multiplies f (eval and sample weight, not the pdf), so it is the visibility
+//     of the height field folded into the BSDF; the host's shadow rays still test the real
+//     geometry.
+// Every lookup is filtered over the hit's footprint.
+//
+// Cannot do: silhouettes stay the base surface's (the shell has no outline: a bumpy sphere's
+// rim is smooth), the relief casts no shadow on other objects and receives none of its own
+// across the base surface's curvature (the shell is taken as flat in the tangent plane at the
+// hit, so it is best on gently curved surfaces), and rays that would leave the shell through
+// its side (grazing views near a mesh boundary) see the next texel tile, not the background.
+// Head-on it is bump mapping. Without a range (a plugin-made field that does not report one)
+// it shades as bump.
+//
+// Parameters: "height" (required), "material" (required), "min_steps" (8), "max_steps" (64),
+// "self_shadow" (true), and bump's options ("difference", "step", "derivatives", ...) and
+// fixes ("flip_invalid", "valid_reflection", "leak_guard", "terminator", "model").
+// In a scene: `--relief pom`, options in the relief's "pom" object:
+//     "relief": {"height": "tiles.png", "scale": 0.05, "pom": {"max_steps": 128}}
+#include <relief/height_shading.h>
+#include <relief/normal_fixes.h>
+#include <relief/plugin.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using namespace relief;
+
+// The height field's shell around one hit: where a direction runs in UV per unit of height.
+struct Shell {
+  const HeightField* height;
+  vec2 duvdx, duvdy;  // footprint of every lookup
+  float lo, hi;
+
+  float at(const vec2& uv) const { return height->eval(uv, duvdx, duvdy); }
+};
+
+// Multiplies the wrapped BSDF by the visibility of wi over the height field from the hit.
+class SelfShadowBsdf final : public Bsdf {
+ public:
+  SelfShadowBsdf(const Bsdf* inner, const Shell& shell, const ShadingPoint& sp, vec2 uv, float z,
+                 int steps)
+      : inner_(inner), shell_(shell), sp_(sp), uv_(uv), z_(z), steps_(steps) {}
+
+  Color eval(const vec3& wo, const vec3& wi) const override {
+    const Color f = inner_->eval(wo, wi);
+    return f == Color(0.0f) ? f : f * visibility(wi);
+  }
+  float pdf(const vec3& wo, const vec3& wi) const override { return inner_->pdf(wo, wi); }
+  bool sample(const vec3& wo, const vec3& u, BsdfSample* out) const override {
+    if (!inner_->sample(wo, u, out)) return false;
+    out->weight *= visibility(out->wi);
+    return true;
+  }
+  uint32_t flags() const override { return inner_->flags(); }
+  Color albedo() const override { return inner_->albedo(); }
+  vec3 shadingNormal() const override { return inner_->shadingNormal(); }
+
+ private:
+  float visibility(const vec3& wi) const {
+    const float cosLight = glm::dot(wi, sp_.n);
+    if (!(cosLight > 0.0f)) return 1.0f;  // below the base surface: not the shell's business
+    vec2 perHeight;
+    if (!heightshading::uvOffset(sp_, (wi - sp_.n * cosLight) / cosLight, &perHeight)) return 1.0f;
+    // Upward from just above the found point to the top of the shell.
+    const float span = shell_.hi - z_;
+    if (!(span > 0.0f)) return 1.0f;
+    const float bias = 1e-3f * (shell_.hi - shell_.lo);
+    for (int i = 1; i <= steps_; ++i) {
+      const float z = z_ + bias + span * float(i) / float(steps_);
+      if (z >= shell_.hi) break;
+      if (shell_.at(uv_ - perHeight * (z_ - z)) > z) return 0.0f;
+    }
+    return 1.0f;
+  }
+
+  const Bsdf* inner_;
+  Shell shell_;
+  ShadingPoint sp_;
+  vec2 uv_;
+  float z_;
+  int steps_;
+};
+
+class PomMaterial final : public Material {
+ public:
+  explicit PomMaterial(const Params& params) {
+    height_ = params.getHeight("height");
+    if (!height_) params.fail("'pom' needs a \"height\" field");
+    nested_ = params.getMaterial("material");
+    if (!nested_) params.fail("'pom' needs the \"material\" it shades");
+    minSteps_ = params.getInt("min_steps", 8);
+    maxSteps_ = params.getInt("max_steps", 64);
+    if (minSteps_ < 1 || maxSteps_ < minSteps_ || maxSteps_ > 4096)
+      params.fail("'min_steps' and 'max_steps' must satisfy 1 <= min_steps <= max_steps <= 4096");
+    selfShadow_ = params.getBool("self_shadow", true);
+    settings_ = heightshading::BumpSettings::fromParams(params);
+    fixes_ = normalfix::Options::fromParams(params);
+    hasRange_ =
+        height_->range(&lo_, &hi_) && std::isfinite(lo_) && std::isfinite(hi_) && lo_ <= hi_;
+  }
+
+  const Bsdf* bsdf(const ShadingPoint& sp, Arena& arena) const override {
+    if (!sp.hasUV) return nested_->bsdf(sp, arena);
+    Shell shell{height_, vec2(0.0f), vec2(0.0f), lo_, hi_};
+    heightshading::footprint(sp, &shell.duvdx, &shell.duvdy);
+    if (sp.hasGeometryHeight) {  // the geometry carries part of it: march through the rest
+      shell.lo -= sp.geometryHeight;
+      shell.hi -= sp.geometryHeight;
+    }
+    ShadingPoint found = sp;
+    float z = 0.0f;
+    int steps = 0;
+    const bool marched = hasRange_ && march(sp, shell, &found.uv, &z, &steps);
+    vec3 normal, tangent;
+    if (heightshading::bumpNormal(*height_, found, settings_, &normal, &tangent) !=
+        heightshading::BumpResult::kBumped)
+      return nested_->bsdf(sp, arena);
+    const Bsdf* bsdf = normalfix::shadePerturbed(*nested_, found, normal, tangent, fixes_, arena);
+    if (!selfShadow_ || !marched || !bsdf) return bsdf;
+    return arena.make<SelfShadowBsdf>(bsdf, shell, found, found.uv, z, std::max(steps / 2, 4));
+  }
+
+  Color emission(const ShadingPoint& sp) const override { return nested_->emission(sp); }
+  bool isEmissive() const override { return nested_->isEmissive(); }
+  Color averageEmission() const override { return nested_->averageEmission(); }
+
+ private:
+  // Steps 1 and 2: the UV where the view ray meets the height field, the height z there and
+  // the step count used. False (sp unchanged) when there is nothing to march.
+  bool march(const ShadingPoint& sp, const Shell& shell, vec2* uvHit, float* zHit,
+             int* stepsUsed) const {
+    const float cosView = glm::dot(sp.wo, sp.n);
+    if (!(cosView > 0.0f) || !(shell.hi > shell.lo)) return false;
+    // Directions within 3° of the horizon would march across the whole texture.
+    const float cosClamped = std::max(cosView, 0.05f);
+    vec2 perHeight;  // UV per unit of height, toward the viewer
+    if (!heightshading::uvOffset(sp, (sp.wo - sp.n * cosView) / cosClamped, &perHeight))
+      return false;
+    const float lengthUv = glm::length(perHeight) * (shell.hi - shell.lo);
+    const float footprint = std::max({0.5f * (glm::length(shell.duvdx) + glm::length(shell.duvdy)),
+                                      height_->featureSize(), 1e-6f});
+    const float wanted = std::ceil(lengthUv / footprint);
+    const int steps = int(std::clamp(std::isfinite(wanted) ? wanted : float(maxSteps_),
+                                     float(minSteps_), float(maxSteps_)));
+    *stepsUsed = steps;
+
+    auto uvAt = [&](float z) { return sp.uv + perHeight * z; };
+    float zPrev = shell.hi, fPrev = zPrev - shell.at(uvAt(zPrev));
+    if (!std::isfinite(fPrev)) return false;
+    if (fPrev <= 0.0f) {  // the top of the shell is already inside the relief
+      *uvHit = uvAt(zPrev);
+      *zHit = zPrev;
+      return true;
+    }
+    for (int i = 1; i <= steps; ++i) {
+      const float z = shell.hi - (shell.hi - shell.lo) * float(i) / float(steps);
+      const float f = z - shell.at(uvAt(z));
+      if (!std::isfinite(f)) return false;
+      if (f <= 0.0f) {
+        // Secant between the last two steps: where z − h(uv(z)) crosses 0.
+        const float t = fPrev / (fPrev - f);
+        const float zStar = zPrev + (z - zPrev) * std::clamp(t, 0.0f, 1.0f);
+        *uvHit = uvAt(zStar);
+        *zHit = zStar;
+        return true;
+      }
+      zPrev = z;
+      fPrev = f;
+    }
+    *uvHit = uvAt(shell.lo);  // h ≥ lo everywhere, so only round-off ends here
+    *zHit = shell.lo;
+    return true;
+  }
+
+  const HeightField* height_ = nullptr;
+  const Material* nested_ = nullptr;
+  int minSteps_ = 8, maxSteps_ = 64;
+  bool selfShadow_ = true;
+  bool hasRange_ = false;
+  float lo_ = 0.0f, hi_ = 0.0f;
+  heightshading::BumpSettings settings_;
+  normalfix::Options fixes_;
+};
+
+}  // namespace
+
+RELIEF_REGISTER_MATERIAL(PomMaterial, "pom",
+                         "parallax occlusion mapping: marches the view ray through the height "
+                         "field and shades the wrapped material where it meets it")

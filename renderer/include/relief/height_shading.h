@@ -1,0 +1,177 @@
+// Shading from a height field, header-only, shared by the relief wrappers that perturb normals
+// from heights (`bump`, `parallax`, `pom`):
+//  * bumpNormal(): the normal of the displaced surface P' = P + h N̂ at the hit (Blinn 1978 in
+//    pbrt-v4's form; the derivation and every option are in materials/bump.cpp's doc block);
+//  * uvOffset(): a direction in the tangent plane as a step in (u, v), for the view-dependent
+//    lookups of parallax and parallax occlusion mapping.
+// When the geometry already carries part of the height (sp.hasGeometryHeight: the hybrid
+// method's coarse displaced mesh), the normal is perturbed by what is left, h − h_geometry,
+// over the displaced surface the hit is on.
+#pragma once
+
+#include <relief/plugin.h>
+
+#include <cmath>
+#include <string>
+
+namespace relief::heightshading {
+
+// How the height's slopes are found (parameters of `bump`, `parallax`, `pom`).
+struct BumpSettings {
+  static constexpr float kMinStep = 1e-5f;  // below this, float round-off dominates
+  bool central = true;                      // "difference": "central" | "forward"
+  float fixedStep = 0.0f;                   // "step" in UV; 0: from the pixel footprint
+  bool normalVariation = true;              // "normal_variation"
+  bool useGradient = false;                 // "use_gradient": the field's exact gradient
+  bool filtered = false;                    // "derivatives": "filtered"
+
+  static BumpSettings fromParams(const Params& params) {
+    BumpSettings s;
+    const std::string difference = params.getString("difference", "central");
+    if (difference == "forward") {
+      s.central = false;
+    } else if (difference != "central") {
+      params.fail("'difference' must be \"central\" or \"forward\", got \"" + difference + "\"");
+    }
+    if (params.has("step")) {
+      s.fixedStep = params.getFloat("step", 0.0f);
+      if (!(s.fixedStep > 0.0f)) params.fail("'step' must be a positive UV distance");
+      if (s.fixedStep < kMinStep) {
+        params.warn("'step' " + std::to_string(s.fixedStep) +
+                    " is below the round-off limit; using " + std::to_string(kMinStep));
+        s.fixedStep = kMinStep;
+      }
+    }
+    const std::string derivatives = params.getString("derivatives", "finite");
+    if (derivatives == "filtered") {
+      s.filtered = true;
+    } else if (derivatives != "finite") {
+      params.fail("'derivatives' must be \"finite\" or \"filtered\", got \"" + derivatives + "\"");
+    }
+    s.normalVariation = params.getBool("normal_variation", true);
+    s.useGradient = params.getBool("use_gradient", false);
+    return s;
+  }
+};
+
+inline bool finite2(const vec2& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y);
+}
+inline bool finite3(const vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+// The hit's footprint in UV, or zero when it has none usable.
+inline void footprint(const ShadingPoint& sp, vec2* duvdx, vec2* duvdy) {
+  *duvdx = sp.duvdx();
+  *duvdy = sp.duvdy();
+  if (!sp.hasDifferentials || !finite2(*duvdx) || !finite2(*duvdy)) *duvdx = *duvdy = vec2(0.0f);
+}
+
+// P_u, P_v with their components along n removed, and whether they span the tangent plane.
+struct TangentPlane {
+  vec3 pu{0}, pv{0};
+  float lu = 0, lv = 0, area = 0;  // |P_u|, |P_v|, (P_u × P_v)·n (its sign: the UV handedness)
+  bool valid = false;
+
+  explicit TangentPlane(const ShadingPoint& sp) {
+    const vec3 n = sp.n;
+    pu = sp.dpdu - n * glm::dot(n, sp.dpdu);
+    pv = sp.dpdv - n * glm::dot(n, sp.dpdv);
+    lu = glm::length(pu);
+    lv = glm::length(pv);
+    area = glm::dot(glm::cross(pu, pv), n);
+    // Also false for zero or non-finite derivatives; 1e-6 ≈ P_u and P_v within 1e-6 rad.
+    valid = std::fabs(area) > 1e-6f * lu * lv && std::isfinite(area);
+  }
+};
+
+enum class BumpResult { kBumped, kDegenerateUV };
+
+// The bumped normal N' and tangent P'_u at sp.uv (which a parallax wrapper may have moved).
+// kDegenerateUV when P_u, P_v do not span the tangent plane: the caller shades unbumped.
+inline BumpResult bumpNormal(const HeightField& height, const ShadingPoint& sp,
+                             const BumpSettings& settings, vec3* normal, vec3* tangent) {
+  const TangentPlane plane(sp);
+  if (!plane.valid) return BumpResult::kDegenerateUV;
+  const vec3 n = sp.n;
+
+  vec2 duvdx, duvdy;
+  footprint(sp, &duvdx, &duvdy);
+  auto stepFor = [&](float dadx, float dady) {
+    if (settings.fixedStep > 0.0f) return settings.fixedStep;
+    float step = 0.5f * (std::fabs(dadx) + std::fabs(dady));
+    if (!(step > 0.0f) || !std::isfinite(step)) step = height.featureSize();
+    // Also catches a featureSize() that is 0, negative, NaN or infinite.
+    if (!(step >= BumpSettings::kMinStep) || !std::isfinite(step)) step = BumpSettings::kMinStep;
+    return step;
+  };
+  const float du = stepFor(duvdx.x, duvdy.x);
+  const float dv = stepFor(duvdx.y, duvdy.y);
+  const vec2 uv = sp.uv;
+  auto h = [&](const vec2& at) { return height.eval(at, duvdx, duvdy); };
+
+  // N̂_u, N̂_v: only the tangential part of dN/du changes the direction of a unit normal.
+  vec3 nu(0.0f), nv(0.0f);
+  if (settings.normalVariation) {
+    nu = sp.dndu - n * glm::dot(n, sp.dndu);
+    nv = sp.dndv - n * glm::dot(n, sp.dndv);
+    if (!finite3(nu) || !finite3(nv)) nu = nv = vec3(0.0f);
+  }
+  float h0 = 0.0f;
+  vec2 gradient;
+  const bool filtered =
+      settings.filtered && height.evalWithGradient(uv, duvdx, duvdy, &h0, &gradient);
+  const bool needCentre = !settings.central || nu != vec3(0.0f) || nv != vec3(0.0f);
+  if (!filtered && needCentre) h0 = h(uv);
+
+  if (!filtered && !(settings.useGradient && height.gradient(uv, &gradient))) {
+    if (settings.central) {
+      gradient.x = (h(uv + vec2(du, 0.0f)) - h(uv - vec2(du, 0.0f))) / (2.0f * du);
+      gradient.y = (h(uv + vec2(0.0f, dv)) - h(uv - vec2(0.0f, dv))) / (2.0f * dv);
+    } else {
+      gradient.x = (h(uv + vec2(du, 0.0f)) - h0) / du;
+      gradient.y = (h(uv + vec2(0.0f, dv)) - h0) / dv;
+    }
+  }
+  // The geometry carries h_geometry already: bump by the rest, over the displaced surface.
+  if (sp.hasGeometryHeight && std::isfinite(sp.geometryHeight) &&
+      finite2(sp.geometryHeightGradient)) {
+    h0 -= sp.geometryHeight;
+    gradient -= sp.geometryHeightGradient;
+  }
+
+  // P'_u / |P_u| and P'_v / |P_v|: same directions, scale-free (no overflow for tiny or
+  // huge parametrisations).
+  const vec3 tu = (plane.pu + gradient.x * n + h0 * nu) / plane.lu;
+  const vec3 tv = (plane.pv + gradient.y * n + h0 * nv) / plane.lv;
+  vec3 bumped = glm::cross(tu, tv);
+  if (plane.area < 0.0f) bumped = -bumped;
+  const float len2 = glm::dot(bumped, bumped);
+  if (!(len2 > 0.0f) || !std::isfinite(len2)) {
+    *normal = n;
+    *tangent = sp.dpdu;
+    return BumpResult::kBumped;
+  }
+  *normal = bumped / std::sqrt(len2);
+  *tangent = tu;
+  return BumpResult::kBumped;
+}
+
+// The (u, v) step that moves the hit by `d` (a world vector; its part along sp.n is ignored),
+// from d = a P_u + b P_v in the tangent plane. False when the parametrisation is degenerate.
+inline bool uvOffset(const ShadingPoint& sp, const vec3& d, vec2* duv) {
+  const TangentPlane plane(sp);
+  if (!plane.valid) return false;
+  // Least squares on the Gram matrix of P_u, P_v (exact: d is in their plane).
+  const float a = glm::dot(plane.pu, plane.pu), b = glm::dot(plane.pu, plane.pv),
+              c = glm::dot(plane.pv, plane.pv);
+  const float det = a * c - b * b;
+  if (!(std::fabs(det) > 0.0f) || !std::isfinite(det)) return false;
+  const vec3 t = d - sp.n * glm::dot(sp.n, d);
+  const float x = glm::dot(plane.pu, t), y = glm::dot(plane.pv, t);
+  *duv = vec2(c * x - b * y, a * y - b * x) / det;
+  return finite2(*duv);
+}
+
+}  // namespace relief::heightshading
