@@ -133,8 +133,10 @@ matplotlib.rcParams.update(STYLE)
 FIGSIZE_TIME = (10, 6)
 FIGSIZE_AXIS = (10, 6.5)         # widened for more than 2 columns
 FIGSIZE_DICING = (10, 4.8)       # widened to 13 in with a third panel
-METHOD_ORDER = ("none", "bump", "normal", "displacement")
+METHOD_ORDER = ("none", "bump", "normal", "parallax", "pom", "hybrid",
+                "displacement")
 METHOD_COLORS = {"none": "gray", "bump": "tab:blue", "normal": "tab:orange",
+                 "parallax": "tab:purple", "pom": "tab:red", "hybrid": "tab:brown",
                  "displacement": "tab:green"}
 EXTRA_COLORS = ("tab:red", "tab:purple", "tab:brown", "tab:pink",
                 "tab:olive", "tab:cyan", "black")

@@ -213,9 +213,9 @@ std::vector<BadInputCase> cases() {
                {"--threads"}});
   c.push_back({"UnknownReliefMethod",
                [](const TempDir& d) {
-                 return renderArgs(sceneWith(d, [](json&) {}), {"--relief", "parallax"});
+                 return renderArgs(sceneWith(d, [](json&) {}), {"--relief", "sculpt"});
                },
-               {"parallax"}});
+               {"sculpt"}});
   c.push_back(
       {"UnknownOption",
        [](const TempDir& d) { return renderArgs(sceneWith(d, [](json&) {}), {"--frobnicate"}); },

@@ -41,8 +41,9 @@ TEST(RegressSuite, ShippedQuickSuiteCoversEveryPluginIntegratorAndReliefMethod) 
     const json caseMaterials = c.scene.value("materials", json::object());
     for (const auto& [name, m] : caseMaterials.items()) collectMaterialTypes(m, materials);
     // The relief methods draw with the wrapper plugins.
-    if (c.relief == "bump") materials.insert("bump");
+    if (c.relief == "bump" || c.relief == "hybrid") materials.insert("bump");
     if (c.relief == "normal") materials.insert("normalmap");
+    if (c.relief == "parallax" || c.relief == "pom") materials.insert(c.relief);
     integrators.insert(c.integrator);
     reliefs.insert(c.relief);
     flagship = flagship || c.sceneLabel.find("scenes/flagship.json") != std::string::npos;
@@ -55,7 +56,9 @@ TEST(RegressSuite, ShippedQuickSuiteCoversEveryPluginIntegratorAndReliefMethod) 
         << "no quick case uses the '" << entry.path().stem().string() << "' plugin";
   }
   EXPECT_EQ(integrators, (std::set<std::string>{"path", "whitted"}));
-  EXPECT_EQ(reliefs, (std::set<std::string>{"none", "bump", "normal", "displacement"}));
+  std::set<std::string> every;
+  for (ReliefMethod m : allReliefMethods()) every.insert(reliefMethodName(m));
+  EXPECT_EQ(reliefs, every);
   EXPECT_TRUE(flagship);
   bool absolute = false;
   for (const auto& c : suite.cases) absolute |= c.tolerance.mode == Tolerance::Mode::Absolute;
@@ -213,8 +216,8 @@ TEST_F(RegressSuiteFiles, StrictKeysAndRanges) {
   suite["cases"][0]["res"] = "96";
   EXPECT_NE(loadError(suite).find("\"res\" must be WxH"), std::string::npos);
   suite = tinySuite();
-  suite["cases"][0]["relief"] = "parallax";
-  EXPECT_NE(loadError(suite).find("unknown relief method 'parallax'"), std::string::npos);
+  suite["cases"][0]["relief"] = "sculpt";
+  EXPECT_NE(loadError(suite).find("unknown relief method 'sculpt'"), std::string::npos);
 
   // Tolerance values reach the case.
   suite = tinySuite();

@@ -29,7 +29,7 @@ const char* const kScenes[] = {
     "grazing",       "bump-terminator", "shadow-terminator", "steep-normals", "mirrored-uv",
     "degenerate-uv", "minified",        "self-intersection", "uv-seam",       "light-leak"};
 
-// Relief options for both plugins, as scenes/studies/failure-modes.json names them.
+// Relief options for every relief plugin, as scenes/studies/failure-modes.json names them.
 json allOff() {
   return {{"model", "classic"},
           {"flip_invalid", false},
@@ -45,7 +45,7 @@ json onlyFix(const std::string& option, const json& value) {
 
 struct Setting {
   std::string name;
-  json relief;  // merged into both "bump" and "normal" of every relief; null = defaults
+  json relief;  // set as the options of every relief plugin; null = defaults
 };
 
 const std::vector<Setting>& settings() {
@@ -78,8 +78,8 @@ Image renderStress(const std::string& name, ReliefMethod method, const Setting& 
   if (!s.relief.is_null())
     for (auto& [key, material] : scene["materials"].items())
       if (material.contains("relief")) {
-        material["relief"]["bump"] = s.relief;
-        material["relief"]["normal"] = s.relief;
+        for (const char* method : {"bump", "normal", "parallax", "pom"})
+          material["relief"][method] = s.relief;
       }
   SceneOverrides overrides;
   overrides.width = w;
@@ -107,9 +107,8 @@ int64_t nonFinitePixels(const Image& img) {
 
 TEST(StressScenes, NoNanOrInfWithAnyMethodOrSetting) {
   for (const char* name : kScenes) {
-    for (ReliefMethod method : {ReliefMethod::None, ReliefMethod::Bump, ReliefMethod::Normal,
-                                ReliefMethod::Displacement}) {
-      const bool hasOptions = method == ReliefMethod::Bump || method == ReliefMethod::Normal;
+    for (ReliefMethod method : allReliefMethods()) {
+      const bool hasOptions = method != ReliefMethod::None && method != ReliefMethod::Displacement;
       for (const auto& s : settings()) {
         if (!hasOptions && s.name != "defaults") continue;
         const Image img = renderStress(name, method, s, 40, 30, 4);

@@ -101,15 +101,16 @@ int runBench(const BenchCommand& cmd) {
     const std::string integrator = opts.integrator.empty() ? std::string("path") : opts.integrator;
     if (loadWith(integrator, std::nullopt).hasRelief()) {
       double noneSeconds = 0;
-      for (const char* method : {"none", "bump", "normal", "displacement"}) {
-        Scene s = loadWith(integrator, parseReliefMethod(method));
+      for (const ReliefMethod relief : allReliefMethods()) {
+        const std::string method = reliefMethodName(relief);
+        Scene s = loadWith(integrator, relief);
         Renderer renderer(s, ro);
         const Measured m = timeRender(renderer);
-        if (std::string(method) == "none") noneSeconds = m.seconds;
+        if (relief == ReliefMethod::None) noneSeconds = m.seconds;
         nlohmann::json j = {{"render_s", m.seconds},
                             {"rays_per_s", m.raysPerSecond()},
                             {"relative_cost", noneSeconds > 0 ? m.seconds / noneSeconds : 1.0}};
-        if (std::string(method) == "displacement") {
+        if (reliefDicesGeometry(relief)) {
           j["dicing_s"] = renderer.dicingStats().seconds;
           j["triangles"] = renderer.geometry().triangleCount();
           j["bvh_s"] = renderer.bvhSeconds();

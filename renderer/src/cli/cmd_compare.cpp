@@ -23,7 +23,7 @@ namespace {
 struct CompareCommand {
   SceneOptions scene;
   std::string outDir;
-  std::string methods = "none,bump,normal,displacement";
+  std::string methods = "none,bump,normal,parallax,pom,hybrid,displacement";
 };
 
 struct MethodRun {
@@ -176,7 +176,8 @@ Command addCompare(CLI::App& app) {
       "compare", "render once per relief method and compare against displacement");
   cmd->scene.add(*sub, true);
   sub->add_option("-o,--output", cmd->outDir, "output folder")->required();
-  sub->add_option("--methods", cmd->methods, "comma-separated: none,bump,normal,displacement");
+  sub->add_option("--methods", cmd->methods,
+                  "comma-separated: none,bump,normal,parallax,pom,hybrid,displacement");
   return [cmd] { return runCompare(*cmd); };
 }
 

@@ -254,7 +254,8 @@ Rendered renderVariant(const StudyScene& from, const json& sceneJson, const Scen
   ro.quiet = true;  // the study prints its own progress over runs
   ro.cancel = &gCancel;
   Rendered r;
-  r.dicingRate = scene.render.dicingRate;
+  r.dicingRate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
+                                                             : scene.render.dicingRate;
   {
     Renderer renderer(scene, ro);
     r.image = renderer.render(&r.stats);
@@ -402,9 +403,10 @@ int runStudy(const StudyCommand& cmd) {
         {"key", key},
         {"method", run.method},
         {"spp", std::to_string(run.spp)},
-        // A displacement row always says its dicing rate (swept or not): the dicing chart and
-        // the time-error curves need it. Other methods leave it empty.
-        {"dicing_rate", run.method == "displacement" ? num(r.dicingRate) : ""},
+        // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
+        // chart and the time-error curves need it. Other methods leave it empty.
+        {"dicing_rate",
+         run.method == "displacement" || run.method == "hybrid" ? num(r.dicingRate) : ""},
         {"step", opt(run.step)},
         {"amplitude", opt(run.amplitude)},
         {"elevation_deg", opt(run.elevationDeg)},

@@ -15,9 +15,10 @@ void SceneOptions::add(CLI::App& cmd, bool sceneRequired) {
       ->check(CLI::IsMember({"whitted", "path"}));
   cmd.add_option("--res", res, "resolution WxH, e.g. 640x480");
   depthOption = cmd.add_option("--max-depth", maxDepth, "path depth limit");
-  cmd.add_option("--relief", relief, "relief method: none, bump, normal, displacement");
-  dicingOption =
-      cmd.add_option("--dicing-rate", dicingRate, "displacement: max edge length in pixels");
+  cmd.add_option("--relief", relief,
+                 "relief method: none, bump, normal, parallax, pom, hybrid, displacement");
+  dicingOption = cmd.add_option("--dicing-rate", dicingRate,
+                                "displacement and hybrid: max edge length in pixels");
   cmd.add_flag("--quiet,-q", quiet, "no progress bar");
 }
 

@@ -137,6 +137,7 @@ class Dicer {
     for (uint32_t v = 0; v < out_.positions.size(); ++v)
       canon[v] = canonical.emplace(out_.positions[v], v).first->second;
     std::vector<glm::vec3> displaced(out_.positions.size());
+    out_.heights.assign(out_.positions.size(), 0.0f);
     for (uint32_t v = 0; v < out_.positions.size(); ++v) {
       if (canon[v] != v) continue;
       glm::vec3 n = out_.normals[v];
@@ -145,8 +146,10 @@ class Dicer {
       // A point lookup: the surface must pass through h exactly (a filtered value would
       // shrink procedural crests), and dicing never goes finer than one feature anyway.
       const float h = height_.eval(out_.uvs[v], glm::vec2(0), glm::vec2(0));
-      displaced[v] = out_.positions[v] + (std::isfinite(h) ? h : 0.0f) * n;
+      out_.heights[v] = std::isfinite(h) ? h : 0.0f;
+      displaced[v] = out_.positions[v] + out_.heights[v] * n;
     }
+    for (uint32_t v = 0; v < out_.positions.size(); ++v) out_.heights[v] = out_.heights[canon[v]];
     // Shading normals: the smooth base normal turned by what displacement did to the facets,
     // n = normalize(n_smooth + n_displaced − n_flat), with n_displaced and n_flat the
     // area-weighted facet normals after and before displacing. A zero height therefore gives

@@ -32,13 +32,14 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
   const auto start = std::chrono::steady_clock::now();
   auto displaced = [&](const MeshInstance& inst) {
     const Mesh& mesh = scene.meshes[inst.mesh];
-    return scene.render.relief == ReliefMethod::Displacement && mesh.material >= 0 &&
+    return reliefDicesGeometry(scene.render.relief) && mesh.material >= 0 &&
            scene.materials[mesh.material].height != nullptr;
   };
   // Dice every displaced instance; if the scene's triangle budget overflows, coarsen the
   // rate and start again (reported in the stats).
   DicingOptions options;
-  options.rate = scene.render.dicingRate;
+  options.rate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
+                                                             : scene.render.dicingRate;
   std::map<size_t, Mesh> dicedOf;  // instance index → diced world mesh
   size_t before = 0;
   for (size_t i = 0; i < scene.instances.size(); ++i)
@@ -124,7 +125,7 @@ size_t SceneGeometry::meshBytes() const {
     const Mesh& m = *r.mesh;
     bytes += m.positions.size() * sizeof(glm::vec3) + m.normals.size() * sizeof(glm::vec3) +
              m.uvs.size() * sizeof(glm::vec2) + m.tangents.size() * sizeof(glm::vec4) +
-             m.indices.size() * sizeof(uint32_t);
+             m.indices.size() * sizeof(uint32_t) + m.heights.size() * sizeof(float);
   }
   return bytes;
 }
@@ -277,6 +278,21 @@ void SceneGeometry::shadingPoint(const Hit& hit, const Ray& ray, ShadingPoint* s
     const float w = m.tangents[i0].w < 0 ? -1.0f : 1.0f;
     const float flip = r.instanced && glm::determinant(glm::mat3(r.toWorld)) < 0 ? -1.0f : 1.0f;
     if (std::isfinite(tw.x + tw.y + tw.z)) sp->tangent = glm::vec4(tw, w * flip);
+  }
+  // A diced mesh: the height the vertices were displaced by, interpolated, and its gradient
+  // in UV over the triangle (from h_i − h_0 = ∇h · (uv_i − uv_0)).
+  if (!m.heights.empty() && sp->hasUV) {
+    const float h0 = m.heights[i0], h1 = m.heights[i1], h2 = m.heights[i2];
+    sp->geometryHeight = h0 * b0 + h1 * b1 + h2 * b2;
+    sp->geometryHeightGradient = glm::vec2(0.0f);
+    if (!(std::abs(det) > 1e-12f)) {
+      sp->hasGeometryHeight = true;  // no UV area: a height but no slope
+    } else {
+      const float dh1 = h1 - h0, dh2 = h2 - h0, inv = 1.0f / det;
+      const glm::vec2 g((dh1 * duv2.y - dh2 * duv1.y) * inv, (dh2 * duv1.x - dh1 * duv2.x) * inv);
+      sp->hasGeometryHeight = std::isfinite(g.x + g.y + sp->geometryHeight);
+      if (sp->hasGeometryHeight) sp->geometryHeightGradient = g;
+    }
   }
   sp->ng = ng;
   sp->n = ns;

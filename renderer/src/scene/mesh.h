@@ -14,7 +14,10 @@ struct Mesh {
   std::vector<glm::vec2> uvs;       // empty, or one per position (glTF convention: v down)
   std::vector<glm::vec4> tangents;  // empty, or one per position (xyz, w = ±1 handedness)
   std::vector<uint32_t> indices;    // 3 per triangle
-  int material = -1;                // index into Scene::materials
+  // Diced meshes only: the height each vertex was displaced by (the geometry's share of the
+  // relief, which the hybrid method's bump takes off its own).
+  std::vector<float> heights;
+  int material = -1;  // index into Scene::materials
 
   size_t triangleCount() const { return indices.size() / 3; }
   size_t vertexCount() const { return positions.size(); }

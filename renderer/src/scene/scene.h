@@ -15,9 +15,18 @@
 namespace relief {
 
 // How surface relief is rendered. One scene renders with any of them.
-enum class ReliefMethod { None, Bump, Normal, Displacement };
+// How a material's relief is drawn. The first four are the original comparison; parallax,
+// pom and hybrid complete the seed's line-up (parallax and steep parallax mapping;
+// displacement + bump).
+enum class ReliefMethod { None, Bump, Normal, Displacement, Parallax, Pom, Hybrid };
 ReliefMethod parseReliefMethod(const std::string& name);  // throws InputError
 const char* reliefMethodName(ReliefMethod m);
+// Every method, in the order comparisons show them.
+const std::vector<ReliefMethod>& allReliefMethods();
+// Displacement and hybrid dice and displace the geometry.
+inline bool reliefDicesGeometry(ReliefMethod m) {
+  return m == ReliefMethod::Displacement || m == ReliefMethod::Hybrid;
+}
 
 // Where shadow rays leave a mesh with smooth normals (the shadow-terminator problem).
 enum class ShadowTerminatorFix { None, Hanika };
@@ -31,7 +40,8 @@ struct RenderSettings {
   float filterRadius = 1.5f;        // pixels (gaussian)
   uint32_t seed = 0;
   ReliefMethod relief = ReliefMethod::None;
-  float dicingRate = 1.0f;  // pixels per edge, for displacement
+  float dicingRate = 1.0f;        // pixels per edge, for displacement
+  float hybridDicingRate = 4.0f;  // pixels per edge, for hybrid's coarse mesh
   ShadowTerminatorFix shadowTerminator = ShadowTerminatorFix::Hanika;
 };
 

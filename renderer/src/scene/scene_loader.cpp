@@ -22,8 +22,18 @@ ReliefMethod parseReliefMethod(const std::string& name) {
   if (name == "bump") return ReliefMethod::Bump;
   if (name == "normal") return ReliefMethod::Normal;
   if (name == "displacement") return ReliefMethod::Displacement;
+  if (name == "parallax") return ReliefMethod::Parallax;
+  if (name == "pom") return ReliefMethod::Pom;
+  if (name == "hybrid") return ReliefMethod::Hybrid;
   throw InputError("unknown relief method '" + name +
-                   "' (expected none, bump, normal or displacement)");
+                   "' (expected none, bump, normal, displacement, parallax, pom or hybrid)");
+}
+
+const std::vector<ReliefMethod>& allReliefMethods() {
+  static const std::vector<ReliefMethod> all = {
+      ReliefMethod::None, ReliefMethod::Bump,   ReliefMethod::Normal,      ReliefMethod::Parallax,
+      ReliefMethod::Pom,  ReliefMethod::Hybrid, ReliefMethod::Displacement};
+  return all;
 }
 
 const char* reliefMethodName(ReliefMethod m) {
@@ -36,6 +46,12 @@ const char* reliefMethodName(ReliefMethod m) {
       return "normal";
     case ReliefMethod::Displacement:
       return "displacement";
+    case ReliefMethod::Parallax:
+      return "parallax";
+    case ReliefMethod::Pom:
+      return "pom";
+    case ReliefMethod::Hybrid:
+      return "hybrid";
   }
   return "?";
 }
@@ -249,6 +265,7 @@ class Builder {
     s.filterRadius = reader_.numberOr(r, "filter_radius", s.filterRadius, w);
     s.seed = uint32_t(reader_.intOr(r, "seed", int(s.seed), w));
     s.dicingRate = reader_.numberOr(r, "dicing_rate", s.dicingRate, w);
+    s.hybridDicingRate = reader_.numberOr(r, "hybrid_dicing_rate", s.hybridDicingRate, w);
     if (r.contains("shadow_terminator")) {
       const std::string fix = reader_.stringOr(r, "shadow_terminator", "hanika", w);
       if (fix != "hanika" && fix != "none")
@@ -274,7 +291,7 @@ class Builder {
     if (ov_.seed) s.seed = *ov_.seed;
     if (ov_.integrator) s.integrator = *ov_.integrator;
     if (ov_.relief) s.relief = *ov_.relief;
-    if (ov_.dicingRate) s.dicingRate = *ov_.dicingRate;
+    if (ov_.dicingRate) s.dicingRate = s.hybridDicingRate = *ov_.dicingRate;
     // Absurd sizes are input errors, not allocations that take the machine down.
     if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384 ||
         int64_t(s.width) * s.height > (int64_t(1) << 27))
@@ -293,6 +310,8 @@ class Builder {
       throw InputError(scene_.path + ": unknown filter '" + s.filter + "' (gaussian or box)");
     if (!(s.dicingRate > 0) || s.dicingRate > 1e4f)
       throw InputError(scene_.path + ": dicing rate must be > 0");
+    if (!(s.hybridDicingRate > 0) || s.hybridDicingRate > 1e4f)
+      throw InputError(scene_.path + ": hybrid dicing rate must be > 0");
   }
 
   void readCamera(const json& c) {
@@ -509,8 +528,8 @@ class Builder {
     SceneResources& res = *scene_.resources;
     slot.height = res.height(heightSpec, where + ".height");
     // Per-method plugin options live in sub-objects: "bump": {"difference": "forward"}, ...
-    static const char* known[] = {"height", "scale", "bump", "normal", "normal_resolution",
-                                  "comment"};
+    static const char* known[] = {"height",   "scale", "bump",   "normal", "normal_resolution",
+                                  "parallax", "pom",   "hybrid", "comment"};
     for (auto it = relief.begin(); it != relief.end(); ++it)
       if (std::find_if(std::begin(known), std::end(known),
                        [&](const char* k) { return it.key() == k; }) == std::end(known))
@@ -520,12 +539,23 @@ class Builder {
       case ReliefMethod::None:
       case ReliefMethod::Displacement:  // geometry carries the relief; shading is the base's
         return;
-      case ReliefMethod::Bump: {
-        json wrapper = options.value("bump", json::object());
-        wrapper["type"] = "bump";
+      case ReliefMethod::Bump:
+      case ReliefMethod::Parallax:
+      case ReliefMethod::Pom:
+      case ReliefMethod::Hybrid: {
+        // Hybrid: the coarse displaced mesh plus bump for what it misses (the bump plugin
+        // takes the mesh's share of the height off, ShadingPoint::geometryHeight); its
+        // options are bump's, overridden by the relief's "hybrid" object.
+        const ReliefMethod m = scene_.render.relief;
+        const char* plugin = m == ReliefMethod::Parallax ? "parallax"
+                             : m == ReliefMethod::Pom    ? "pom"
+                                                         : "bump";
+        json wrapper = options.value(m == ReliefMethod::Hybrid ? "bump" : plugin, json::object());
+        if (m == ReliefMethod::Hybrid) wrapper.merge_patch(options.value("hybrid", json::object()));
+        wrapper["type"] = plugin;
         wrapper["material"] = baseSpec;
         wrapper["height"] = heightSpec;
-        slot.shaded = res.material(wrapper, where + " (bump)");
+        slot.shaded = res.material(wrapper, where + " (" + reliefMethodName(m) + ")");
         return;
       }
       case ReliefMethod::Normal: {

@@ -122,7 +122,7 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
 // A method axis that does not apply to the run's method is dropped, so e.g. "none" is not
 // rendered once per dicing rate.
 void dropInapplicable(const StudyPlan& plan, StudyRun& run) {
-  if (run.method != "displacement") run.dicingRate.reset();
+  if (run.method != "displacement" && run.method != "hybrid") run.dicingRate.reset();
   if (run.method != "bump") run.step.reset();
   if (run.fix) {
     const json& methods = plan.fixes[*run.fix].value("methods", json());
@@ -403,7 +403,10 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
     }
   } else {
     json all = axes;
-    if (!all.contains("method")) all["method"] = {"none", "bump", "normal", "displacement"};
+    if (!all.contains("method")) {
+      all["method"] = json::array();
+      for (ReliefMethod m : allReliefMethods()) all["method"].push_back(reliefMethodName(m));
+    }
     runs.push_back(base);
     for (const char* axis : kAxes) {  // JSON objects do not keep their order; this one is fixed
       if (!all.contains(axis)) continue;
