@@ -500,6 +500,9 @@ SceneOverrides runOverrides(const StudyPlan& plan, const StudyRun& run) {
   }
   o.spp = run.spp;
   o.relief = parseReliefMethod(run.method);
+  // The study's default "dicing_rate" is displacement's; hybrid keeps its own coarse rate
+  // (render.hybrid_dicing_rate) unless the dicing_rate axis sweeps it.
+  if (o.relief == ReliefMethod::Hybrid) o.dicingRate.reset();
   if (run.dicingRate) o.dicingRate = *run.dicingRate;
   return o;
 }
