@@ -51,9 +51,10 @@ using namespace relief;
 struct Shell {
   const HeightField* height;
   vec2 duvdx, duvdy;  // footprint of every lookup
-  float lo, hi;
+  float lo, hi;       // bounds of at()
+  float offset;       // the height the geometry carries already (0 but on a displaced mesh)
 
-  float at(const vec2& uv) const { return height->eval(uv, duvdx, duvdy); }
+  float at(const vec2& uv) const { return height->eval(uv, duvdx, duvdy) - offset; }
 };
 
 // Multiplies the wrapped BSDF by the visibility of wi over the height field from the hit.
@@ -123,11 +124,13 @@ class PomMaterial final : public Material {
 
   const Bsdf* bsdf(const ShadingPoint& sp, Arena& arena) const override {
     if (!sp.hasUV) return nested_->bsdf(sp, arena);
-    Shell shell{height_, vec2(0.0f), vec2(0.0f), lo_, hi_};
+    Shell shell{height_, vec2(0.0f), vec2(0.0f), lo_, hi_, 0.0f};
     heightshading::footprint(sp, &shell.duvdx, &shell.duvdy);
-    if (sp.hasGeometryHeight) {  // the geometry carries part of it: march through the rest
-      shell.lo -= sp.geometryHeight;
-      shell.hi -= sp.geometryHeight;
+    if (sp.hasGeometryHeight && std::isfinite(sp.geometryHeight)) {
+      // The geometry carries part of it: march through the rest.
+      shell.offset = sp.geometryHeight;
+      shell.lo -= shell.offset;
+      shell.hi -= shell.offset;
     }
     ShadingPoint found = sp;
     float z = 0.0f;
