@@ -136,7 +136,7 @@ FIGSIZE_DICING = (10, 4.8)       # widened to 13 in with a third panel
 METHOD_ORDER = ("none", "bump", "normal", "parallax", "pom", "hybrid",
                 "displacement")
 METHOD_COLORS = {"none": "gray", "bump": "tab:blue", "normal": "tab:orange",
-                 "parallax": "tab:purple", "pom": "tab:red", "hybrid": "tab:brown",
+                 "parallax": "tab:purple", "pom": "tab:cyan", "hybrid": "tab:brown",
                  "displacement": "tab:green"}
 EXTRA_COLORS = ("tab:red", "tab:purple", "tab:brown", "tab:pink",
                 "tab:olive", "tab:cyan", "black")
