@@ -88,39 +88,14 @@
 // shared with `parallax` and `pom`.
 #include <relief/height_shading.h>
 #include <relief/normal_fixes.h>
+#include <relief/object_warnings.h>
 #include <relief/plugin.h>
-
-#include <atomic>
-#include <cstdio>
-#include <mutex>
-#include <set>
-#include <string>
 
 namespace {
 
 using namespace relief;
 
-// Shading-time warnings (Params::warn only exists while the material is created): once per
-// (problem, object), to stderr in the host's warning format.
-class ObjectWarnings {
- public:
-  enum Problem : uint32_t { kNoUV = 0, kDegenerateUV = 1 };
-
-  void warn(Problem problem, uint32_t objectId, const char* message) const {
-    const uint64_t key = (uint64_t(problem) << 32) | objectId;
-    // Fast path for the common case of one offending object hit over and over.
-    if (last_.load(std::memory_order_relaxed) == key) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_.store(key, std::memory_order_relaxed);
-    if (!seen_.insert(key).second) return;
-    std::fprintf(stderr, "relief: warning: bump: object %u %s\n", objectId, message);
-  }
-
- private:
-  mutable std::mutex mutex_;
-  mutable std::set<uint64_t> seen_;
-  mutable std::atomic<uint64_t> last_{~uint64_t(0)};
-};
+enum Problem : uint32_t { kNoUV = 0, kDegenerateUV = 1 };
 
 class BumpMaterial final : public Material {
  public:
@@ -135,14 +110,14 @@ class BumpMaterial final : public Material {
 
   const Bsdf* bsdf(const ShadingPoint& sp, Arena& arena) const override {
     if (!sp.hasUV) {
-      warnings_.warn(ObjectWarnings::kNoUV, sp.objectId,
+      warnings_.warn(kNoUV, sp.objectId,
                      "has no UVs: the height field cannot be looked up, shading it unbumped");
       return nested_->bsdf(sp, arena);
     }
     vec3 normal, tangent;
     if (heightshading::bumpNormal(*height_, sp, settings_, &normal, &tangent) !=
         heightshading::BumpResult::kBumped) {
-      warnings_.warn(ObjectWarnings::kDegenerateUV, sp.objectId,
+      warnings_.warn(kDegenerateUV, sp.objectId,
                      "has degenerate UVs (dP/du, dP/dv parallel, zero or not finite): "
                      "shading it unbumped");
       return nested_->bsdf(sp, arena);
@@ -160,7 +135,7 @@ class BumpMaterial final : public Material {
   const Material* nested_ = nullptr;
   heightshading::BumpSettings settings_;
   normalfix::Options fixes_;
-  ObjectWarnings warnings_;
+  ObjectWarnings warnings_{"bump"};
 };
 
 }  // namespace

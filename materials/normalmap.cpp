@@ -64,36 +64,15 @@
 // "microfacet"}}. Formulas, defaults and why they are the defaults: relief/normal_fixes.h and
 // relief/microfacet_normal_mapping.h. With every fix off the mapped normal is used as is.
 #include <relief/normal_fixes.h>
+#include <relief/object_warnings.h>
 #include <relief/plugin.h>
 
-#include <atomic>
 #include <cmath>
-#include <cstdio>
-#include <mutex>
-#include <set>
 #include <string>
 
 namespace {
 
 using namespace relief;
-
-// Shading-time warnings (Params::warn only exists while the material is created): once per
-// object, to stderr in the host's warning format.
-class ObjectWarnings {
- public:
-  void warn(uint32_t objectId, const char* message) const {
-    if (last_.load(std::memory_order_relaxed) == int64_t(objectId)) return;
-    std::lock_guard<std::mutex> lock(mutex_);
-    last_.store(int64_t(objectId), std::memory_order_relaxed);
-    if (!seen_.insert(objectId).second) return;
-    std::fprintf(stderr, "relief: warning: normalmap: object %u %s\n", objectId, message);
-  }
-
- private:
-  mutable std::mutex mutex_;
-  mutable std::set<uint32_t> seen_;
-  mutable std::atomic<int64_t> last_{-1};
-};
 
 bool isFinite(const vec2& v) {
   return std::isfinite(v.x) && std::isfinite(v.y);
@@ -164,7 +143,7 @@ class NormalMapMaterial final : public Material {
 
   const Bsdf* bsdf(const ShadingPoint& sp, Arena& arena) const override {
     if (!sp.hasUV) {
-      warnings_.warn(sp.objectId,
+      warnings_.warn(0, sp.objectId,
                      "has no UVs: the normal map cannot be looked up, shading it unmapped");
       return nested_->bsdf(sp, arena);
     }
@@ -208,7 +187,7 @@ class NormalMapMaterial final : public Material {
   bool directX_ = false;
   bool objectSpace_ = false;
   normalfix::Options fixes_;
-  ObjectWarnings warnings_;
+  ObjectWarnings warnings_{"normalmap"};
 };
 
 }  // namespace

@@ -406,7 +406,7 @@ int runStudy(const StudyCommand& cmd) {
         // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
         // chart and the time-error curves need it. Other methods leave it empty.
         {"dicing_rate",
-         run.method == "displacement" || run.method == "hybrid" ? num(r.dicingRate) : ""},
+         reliefDicesGeometry(parseReliefMethod(run.method)) ? num(r.dicingRate) : ""},
         {"step", opt(run.step)},
         {"amplitude", opt(run.amplitude)},
         {"elevation_deg", opt(run.elevationDeg)},

@@ -122,7 +122,7 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
 // A method axis that does not apply to the run's method is dropped, so e.g. "none" is not
 // rendered once per dicing rate.
 void dropInapplicable(const StudyPlan& plan, StudyRun& run) {
-  if (run.method != "displacement" && run.method != "hybrid") run.dicingRate.reset();
+  if (!reliefDicesGeometry(parseReliefMethod(run.method))) run.dicingRate.reset();
   if (run.method != "bump") run.step.reset();
   if (run.fix) {
     const json& methods = plan.fixes[*run.fix].value("methods", json());
