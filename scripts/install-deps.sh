@@ -8,6 +8,7 @@ packages=(
   libtinygltf-dev nlohmann-json3-dev libstb-dev libcli11-dev libgtest-dev libbenchmark-dev
   python3-matplotlib python3-numpy fonts-dejavu-core
   chromium
+  slurm-wlm munge
 )
 missing=()
 for p in "${packages[@]}"; do
