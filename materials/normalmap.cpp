@@ -66,6 +66,7 @@
 #include <relief/normal_fixes.h>
 #include <relief/object_warnings.h>
 #include <relief/plugin.h>
+#include <relief/tangent_frame.h>
 
 #include <cmath>
 #include <string>
@@ -76,41 +77,6 @@ using namespace relief;
 
 bool isFinite(const vec2& v) {
   return std::isfinite(v.x) && std::isfinite(v.y);
-}
-
-// `v` without its component along the unit `n`, normalised; false when that is degenerate.
-bool orthonormalTo(const vec3& n, const vec3& v, vec3* out) {
-  const float len2 = glm::dot(v, v);
-  if (!(len2 > 0.0f) || !std::isfinite(len2)) return false;
-  const vec3 unit = v / std::sqrt(len2);
-  const vec3 projected = unit - n * glm::dot(n, unit);
-  const float plen2 = glm::dot(projected, projected);
-  // 1e-10: T within 1e-5 rad of N carries no usable direction.
-  if (!(plen2 > 1e-10f) || !std::isfinite(plen2)) return false;
-  *out = projected / std::sqrt(plen2);
-  return true;
-}
-
-struct TangentBasis {
-  vec3 t, b, n;
-};
-
-TangentBasis tangentBasis(const ShadingPoint& sp) {
-  const vec3 n = sp.n;
-  vec3 t;
-  if (sp.tangent.w != 0.0f && std::isfinite(sp.tangent.w) &&
-      orthonormalTo(n, vec3(sp.tangent), &t)) {
-    const float w = sp.tangent.w < 0.0f ? -1.0f : 1.0f;
-    return {t, glm::cross(n, t) * w, n};
-  }
-  if (orthonormalTo(n, sp.dpdu, &t)) {
-    // NaN or 0 (dpdv degenerate) keeps the unmirrored w = +1.
-    const float side = glm::dot(glm::cross(n, sp.dpdu), -sp.dpdv);
-    const float w = side < 0.0f ? -1.0f : 1.0f;
-    return {t, glm::cross(n, t) * w, n};
-  }
-  const Frame f = Frame::fromNormal(n);
-  return {f.s, f.t, n};
 }
 
 class NormalMapMaterial final : public Material {

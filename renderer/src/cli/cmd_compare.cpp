@@ -1,8 +1,11 @@
 // `relief compare SCENE -o DIR`: the same scene once per relief method — same camera, lights,
 // spp and seed — each measured against the displacement render: compare.json and compare.png.
+// A scene with a "compare" block renders its variants instead (different models, e.g. the
+// bake round trip), each measured against the variant it names as the reference.
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -24,6 +27,7 @@ struct CompareCommand {
   SceneOptions scene;
   std::string outDir;
   std::string methods = "none,bump,normal,parallax,pom,hybrid,displacement";
+  CLI::Option* methodsOption = nullptr;
 };
 
 struct MethodRun {
@@ -52,13 +56,112 @@ std::string fmt(const char* f, double v) {
   return buf;
 }
 
-int runCompare(const CompareCommand& cmd) {
+// File names for a run: "low + baked map" → "low-baked-map".
+std::string fileStem(const std::string& name) {
+  std::string out;
+  for (char c : name) {
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '_') {
+      out += c;
+    } else if (!out.empty() && out.back() != '-') {
+      out += '-';
+    }
+  }
+  while (!out.empty() && out.back() == '-') out.pop_back();
+  return out.empty() ? "run" : out;
+}
+
+// What to render: a name and how to load its scene. The reference comes first.
+struct Job {
+  std::string name;
+  std::function<Scene()> load;
+};
+
+// A scene with a "compare" block renders once per variant instead of once per method:
+//   "compare": {"reference": "high poly",
+//               "variants": [{"name": "high poly", "objects": [...]}, ...]}
+// Each variant is the scene with its own objects added to the shared "objects" (which may be
+// absent). This is how two *models* are compared, e.g. LOW + a baked map against HIGH.
+std::vector<Job> variantJobs(const CompareCommand& cmd, const nlohmann::json& root,
+                             std::string* referenceName) {
+  const std::string& path = cmd.scene.scene;
+  const nlohmann::json& block = root["compare"];
+  if (!block.is_object() || !block.contains("variants") || !block["variants"].is_array() ||
+      block["variants"].empty())
+    throw InputError(path + ": \"compare\" needs a non-empty \"variants\" array");
+  if (!block.contains("reference") || !block["reference"].is_string())
+    throw InputError(path + ": \"compare\" needs \"reference\": the name of one variant");
+  *referenceName = block["reference"].get<std::string>();
+  std::vector<Job> jobs;
+  const std::string baseDir = fs::path(path).parent_path().string();
+  for (size_t i = 0; i < block["variants"].size(); ++i) {
+    const nlohmann::json& v = block["variants"][i];
+    const std::string where = path + ": compare.variants[" + std::to_string(i) + "]";
+    if (!v.is_object() || !v.contains("name") || !v["name"].is_string())
+      throw InputError(where + ": a variant needs a \"name\"");
+    if (!v.contains("objects") || !v["objects"].is_array())
+      throw InputError(where + ": a variant needs an \"objects\" array");
+    nlohmann::json scene = root;
+    scene.erase("compare");
+    if (!scene.contains("objects")) scene["objects"] = nlohmann::json::array();
+    for (const auto& o : v["objects"]) scene["objects"].push_back(o);
+    const std::string name = v["name"].get<std::string>();
+    for (const auto& j : jobs)
+      if (j.name == name) throw InputError(where + ": two variants are named '" + name + "'");
+    const SceneOverrides overrides = cmd.scene.overrides();
+    Job job{name, [scene, name, path, baseDir, overrides] {
+              return loadSceneJson(scene, path + " [" + name + "]", baseDir, overrides);
+            }};
+    if (name == *referenceName) {
+      jobs.insert(jobs.begin(), std::move(job));
+    } else {
+      jobs.push_back(std::move(job));
+    }
+  }
+  if (jobs.front().name != *referenceName)
+    throw InputError(path + ": compare.reference '" + *referenceName + "' names no variant");
+  return jobs;
+}
+
+std::vector<Job> methodJobs(const CompareCommand& cmd) {
   std::vector<std::string> methods = splitList(cmd.methods);
   if (methods.empty()) throw InputError("--methods: no method given");
   for (const auto& m : methods) parseReliefMethod(m);  // throws with the list of valid names
   // The reference is always rendered; it leads the list so the others can be scored at once.
   methods.erase(std::remove(methods.begin(), methods.end(), "displacement"), methods.end());
   methods.insert(methods.begin(), "displacement");
+  std::vector<Job> jobs;
+  for (const auto& method : methods) {
+    SceneOptions opts = cmd.scene;
+    opts.relief = method;
+    jobs.push_back({method, [opts] {
+                      Scene scene = opts.load();
+                      if (!scene.hasRelief())
+                        throw InputError(
+                            scene.path +
+                            ": no material has a \"relief\", so every method renders the same");
+                      return scene;
+                    }});
+  }
+  return jobs;
+}
+
+int runCompare(const CompareCommand& cmd) {
+  std::string referenceName = "displacement";
+  std::vector<Job> jobs;
+  bool variants = false;
+  const std::string ext = fs::path(cmd.scene.scene).extension().string();
+  if (ext == ".json") {
+    const nlohmann::json root = readSceneJson(cmd.scene.scene);
+    variants = root.is_object() && root.contains("compare");
+  }
+  if (variants) {
+    if (cmd.methodsOption && cmd.methodsOption->count())
+      throw InputError(cmd.scene.scene +
+                       ": --methods does not apply to a scene with \"compare\" variants");
+    jobs = variantJobs(cmd, readSceneJson(cmd.scene.scene), &referenceName);
+  } else {
+    jobs = methodJobs(cmd);
+  }
 
   std::error_code ec;
   fs::create_directories(cmd.outDir, ec);
@@ -66,19 +169,14 @@ int runCompare(const CompareCommand& cmd) {
     throw InputError(cmd.outDir + ": cannot create the output folder");
 
   std::vector<MethodRun> runs;
-  for (const auto& method : methods) {
+  for (const auto& job : jobs) {
     const auto start = std::chrono::steady_clock::now();
-    SceneOptions opts = cmd.scene;
-    opts.relief = method;
-    Scene scene = opts.load();
-    if (!scene.hasRelief())
-      throw InputError(scene.path +
-                       ": no material has a \"relief\", so every method renders the same");
+    Scene scene = job.load();
     RenderOptions ro;
-    ro.threads = opts.threads;
-    ro.quiet = opts.quiet;
+    ro.threads = cmd.scene.threads;
+    ro.quiet = cmd.scene.quiet;
     MethodRun run;
-    run.name = method;
+    run.name = job.name;
     {
       Renderer renderer(scene, ro);
       run.image = renderer.render(&run.stats);
@@ -87,10 +185,11 @@ int runCompare(const CompareCommand& cmd) {
     run.totalSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     run.processPeak = peakMemoryBytes();
-    writeImage(run.image, (fs::path(cmd.outDir) / (method + ".exr")).string());
-    writeImage(run.image, (fs::path(cmd.outDir) / (method + ".png")).string());
-    if (!opts.quiet)
-      std::fprintf(stderr, "relief: %-12s %7.2f s render, %zu triangles\n", method.c_str(),
+    const std::string stem = variants ? fileStem(job.name) : job.name;
+    writeImage(run.image, (fs::path(cmd.outDir) / (stem + ".exr")).string());
+    writeImage(run.image, (fs::path(cmd.outDir) / (stem + ".png")).string());
+    if (!cmd.scene.quiet)
+      std::fprintf(stderr, "relief: %-12s %7.2f s render, %zu triangles\n", job.name.c_str(),
                    run.stats.renderSeconds, run.stats.triangles);
     runs.push_back(std::move(run));
   }
@@ -102,12 +201,12 @@ int runCompare(const CompareCommand& cmd) {
 
   nlohmann::json j;
   j["scene"] = cmd.scene.scene;
-  j["reference"] = "displacement";
+  j["reference"] = referenceName;
   j["width"] = reference.width;
   j["height"] = reference.height;
   for (const auto& run : runs) {
     const double rays = double(run.stats.rays.total());
-    j["methods"][run.name] = {
+    j[variants ? "variants" : "methods"][run.name] = {
         {"render_s", run.stats.renderSeconds},
         {"total_s", run.totalSeconds},
         {"rays_per_s", run.stats.renderSeconds > 0 ? rays / run.stats.renderSeconds : 0.0},
@@ -141,8 +240,8 @@ int runCompare(const CompareCommand& cmd) {
   for (size_t i = 1; i <= runs.size(); ++i) {
     const MethodRun& run = runs[i % runs.size()];
     StillColumn c;
-    const bool isReference = run.name == "displacement";
-    c.title = isReference ? "displacement (reference)" : run.name;
+    const bool isReference = i == runs.size();
+    c.title = isReference ? run.name + " (reference)" : run.name;
     // Short lines: a column may be only a couple of hundred pixels wide.
     c.caption.push_back(fmt("%.2f s render", run.stats.renderSeconds) +
                         fmt(" (%.2f s total)", run.totalSeconds));
@@ -176,8 +275,9 @@ Command addCompare(CLI::App& app) {
       "compare", "render once per relief method and compare against displacement");
   cmd->scene.add(*sub, true);
   sub->add_option("-o,--output", cmd->outDir, "output folder")->required();
-  sub->add_option("--methods", cmd->methods,
-                  "comma-separated: none,bump,normal,parallax,pom,hybrid,displacement");
+  cmd->methodsOption =
+      sub->add_option("--methods", cmd->methods,
+                      "comma-separated: none,bump,normal,parallax,pom,hybrid,displacement");
   return [cmd] { return runCompare(*cmd); };
 }
 

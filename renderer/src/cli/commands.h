@@ -18,6 +18,7 @@ Command addPlugins(CLI::App& app);
 Command addCompare(CLI::App& app);
 Command addStudy(CLI::App& app);
 Command addRegress(CLI::App& app);
+Command addBake(CLI::App& app);
 
 // Options that every rendering subcommand shares (render, bench, and later compare/study).
 struct SceneOptions {
@@ -31,6 +32,7 @@ struct SceneOptions {
   long long seed = -1;
   std::string integrator, res, relief;
   float dicingRate = 0;
+  std::vector<std::string> searchPaths;
   bool quiet = false;
   void add(CLI::App& cmd, bool sceneRequired);
   SceneOverrides overrides() const;  // throws InputError for a malformed --res

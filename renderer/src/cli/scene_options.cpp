@@ -19,6 +19,8 @@ void SceneOptions::add(CLI::App& cmd, bool sceneRequired) {
                  "relief method: none, bump, normal, parallax, pom, hybrid, displacement");
   dicingOption = cmd.add_option("--dicing-rate", dicingRate,
                                 "displacement and hybrid: max edge length in pixels");
+  cmd.add_option("--search-path", searchPaths,
+                 "folder searched (after the scene's) for relative file names; repeatable");
   cmd.add_flag("--quiet,-q", quiet, "no progress bar");
 }
 
@@ -44,6 +46,7 @@ SceneOverrides SceneOptions::overrides() const {
     o.width = w;
     o.height = h;
   }
+  o.searchPaths = searchPaths;
   if (threads < 0) throw InputError("--threads must be >= 0");
   return o;
 }

@@ -18,8 +18,15 @@ SceneResources::~SceneResources() {
 
 std::string SceneResources::resolvePath(const std::string& file) const {
   std::filesystem::path p(file);
-  if (p.is_absolute() || baseDir_.empty()) return p.string();
-  return (std::filesystem::path(baseDir_) / p).string();
+  if (p.is_absolute()) return p.string();
+  const std::filesystem::path own = baseDir_.empty() ? p : std::filesystem::path(baseDir_) / p;
+  std::error_code ec;
+  if (std::filesystem::exists(own, ec)) return own.string();
+  for (const auto& dir : searchPaths_) {
+    const std::filesystem::path candidate = std::filesystem::path(dir) / p;
+    if (std::filesystem::exists(candidate, ec)) return candidate.string();
+  }
+  return own.string();  // missing: the error names the scene-relative path
 }
 
 void SceneResources::declareMaterial(const std::string& name, const json& spec,

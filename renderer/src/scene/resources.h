@@ -36,10 +36,13 @@ class SceneResources final : public ParamContext {
   const Texture* adopt(std::unique_ptr<Texture> texture);
   const HeightField* adopt(std::unique_ptr<HeightField> height);
   const std::string& baseDir() const { return baseDir_; }
+  // Relative names: the scene's folder first, then each search path where the file exists.
   std::string resolvePath(const std::string& file) const;
+  void setSearchPaths(std::vector<std::string> paths) { searchPaths_ = std::move(paths); }
 
  private:
   std::string baseDir_;
+  std::vector<std::string> searchPaths_;
   std::vector<std::unique_ptr<Texture>> textures_;
   std::vector<std::unique_ptr<HeightField>> heights_;
   std::vector<MaterialPtr> materials_;

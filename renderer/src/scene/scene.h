@@ -91,6 +91,8 @@ struct SceneOverrides {
   std::optional<std::string> integrator;
   std::optional<ReliefMethod> relief;
   std::optional<float> dicingRate;
+  // Folders searched, after the scene's own, for relative file names (Mitsuba's -a).
+  std::vector<std::string> searchPaths;
 };
 
 // Loads a relief JSON scene, or a plain .gltf/.glb (default camera and light when it has none).

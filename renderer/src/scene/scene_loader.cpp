@@ -499,16 +499,23 @@ class Builder {
   // Creates every used material, and its relief-method variant.
   void resolveMaterials() {
     SceneResources& res = *scene_.resources;
+    // Declare every material under its own name first, so wrappers can name the material
+    // they wrap ("material": "clay") whatever the order.
+    std::vector<json> reliefs(scene_.materials.size());
     for (size_t i = 0; i < scene_.materials.size(); ++i) {
-      MaterialSlot& slot = scene_.materials[i];
       json spec = specs_[i];
-      json relief;
       if (spec.is_object() && spec.contains("relief")) {
-        relief = spec["relief"];
+        reliefs[i] = spec["relief"];
         spec.erase("relief");
       }
-      res.declareMaterial("__slot_" + std::to_string(i), spec, wheres_[i]);
-      slot.base = res.namedMaterial("__slot_" + std::to_string(i), wheres_[i]);
+      specs_[i] = spec;
+      res.declareMaterial(scene_.materials[i].name, spec, wheres_[i]);
+    }
+    for (size_t i = 0; i < scene_.materials.size(); ++i) {
+      MaterialSlot& slot = scene_.materials[i];
+      const json& spec = specs_[i];
+      const json& relief = reliefs[i];
+      slot.base = res.namedMaterial(slot.name, wheres_[i]);
       slot.shaded = slot.base;
       if (relief.is_null()) continue;
       slot.reliefSpec = relief;
@@ -607,6 +614,7 @@ Scene loadScene(const std::string& path, const SceneOverrides& overrides) {
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
   if (fs::is_directory(path, ec)) throw InputError(path + ": is a folder, not a scene file");
   scene.resources = std::make_unique<SceneResources>(fs::path(path).parent_path().string());
+  scene.resources->setSearchPaths(overrides.searchPaths);
   Builder builder(scene, overrides);
   if (isGltfPath(path)) {
     builder.fromGltf(path);
@@ -632,6 +640,7 @@ Scene loadSceneJson(const nlohmann::json& root, const std::string& path, const s
   Scene scene;
   scene.path = path;
   scene.resources = std::make_unique<SceneResources>(baseDir);
+  scene.resources->setSearchPaths(overrides.searchPaths);
   Builder builder(scene, overrides);
   builder.fromJson(root);
   if (scene.instances.empty()) throw InputError(path + ": the scene has no geometry");
