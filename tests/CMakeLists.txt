@@ -1,6 +1,7 @@
 # tests/ mirrors the source tree: tests/<area>/*_test.cpp build into one GoogleTest binary
 # per area (test_materials, test_renderer, ...), each test registered with CTest.
 include(GoogleTest)
+set(RELIEF_SLURM_STATE ${CMAKE_BINARY_DIR}/slurm-cluster)
 
 file(GLOB RELIEF_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(relief_test_support STATIC ${RELIEF_TEST_SUPPORT})
@@ -24,9 +25,28 @@ foreach(dir ${RELIEF_TEST_AREAS})
   add_executable(test_${area} ${sources})
   target_link_libraries(test_${area} PRIVATE relief_test_support GTest::gtest_main)
   add_dependencies(test_${area} relief ${RELIEF_PLUGINS})
-  gtest_discover_tests(test_${area} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-    PROPERTIES LABELS ${area} DISCOVERY_TIMEOUT 60)
+  if(area STREQUAL "slurm")
+    # Against the one-node cluster the fixture below starts; one at a time (shared job queue).
+    gtest_discover_tests(test_${area} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_TIMEOUT 60
+      PROPERTIES LABELS ${area} TIMEOUT 900
+        FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster
+        ENVIRONMENT SLURM_CONF=${RELIEF_SLURM_STATE}/slurm.conf)
+  else()
+    gtest_discover_tests(test_${area} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+      PROPERTIES LABELS ${area} DISCOVERY_TIMEOUT 60)
+  endif()
 endforeach()
+
+# A private one-node Slurm cluster (munge, slurmctld, slurmd on loopback ports, state in the
+# build tree) for the tests labelled slurm; stopped again after them, whatever they did.
+add_test(NAME slurm_cluster_start
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh start ${RELIEF_SLURM_STATE})
+set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm_cluster LABELS slurm
+  TIMEOUT 120)
+add_test(NAME slurm_cluster_stop
+  COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-local.sh stop ${RELIEF_SLURM_STATE})
+set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm
+  TIMEOUT 120)
 
 # The study chart script's unit tests (Debian's interpreter: it has python3-matplotlib).
 add_test(NAME study_charts

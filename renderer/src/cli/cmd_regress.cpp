@@ -14,14 +14,18 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <mutex>
 #include <thread>
 
 #include "cli/commands.h"
+#include "cli/shards.h"
 #include "core/error.h"
 #include "regress/reference.h"
 #include "regress/report.h"
 #include "regress/suite.h"
+#include "render/image_io.h"
 
 namespace fs = std::filesystem;
 
@@ -36,7 +40,13 @@ struct RegressCommand {
   bool refsGiven = false;  // --refs on the command line (else references/ next to the suite)
   bool update = false, quiet = false;
   int jobs = 1, threads = 0;
+  std::string shard;  // "I/N": only this shard's cases; verdicts into DIR/shards/
+  std::string merge;  // DIR: the shards' verdicts as one report
+  SlurmOptions slurm;
 };
+
+int mergeRegress(const RegressCommand& cmd);
+int submitRegress(const RegressCommand& cmd);
 
 std::string shellQuote(const std::string& s) {
   if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
@@ -113,6 +123,11 @@ int runRegress(RegressCommand cmd) {
   const std::string started = utcNow();
   if (cmd.jobs < 1) throw InputError("--jobs must be at least 1");
   if (cmd.threads < 0) throw InputError("--threads must be >= 0");
+  if (!cmd.merge.empty()) return mergeRegress(cmd);
+  if (cmd.suite.empty()) throw InputError("a suite file is required (or --merge DIR)");
+  if (cmd.slurm.enabled) return submitRegress(cmd);
+  const Shard shard = cmd.shard.empty() ? Shard{} : parseShard(cmd.shard);
+  if (shard.active() && cmd.update) throw InputError("--shard does not apply to --update");
   const Suite suite = loadSuite(cmd.suite);
   cmd.refsGiven = !cmd.refsDir.empty();
   if (cmd.refsDir.empty())
@@ -127,6 +142,12 @@ int runRegress(RegressCommand cmd) {
     for (const auto& c : suite.cases) names += (names.empty() ? "" : ", ") + c.name;
     throw InputError("--filter '" + cmd.filter + "' matches no case of " + cmd.suite +
                      " (cases: " + names + ")");
+  }
+  if (shard.active()) {
+    std::vector<const RegressionCase*> mine;
+    for (size_t i = 0; i < selected.size(); ++i)
+      if (shard.owns(i)) mine.push_back(selected[i]);
+    selected = std::move(mine);
   }
   // Every scene loads before anything renders: a broken scene is bad input (exit 2) found in
   // seconds, not after the cases before it have rendered.
@@ -199,6 +220,36 @@ int runRegress(RegressCommand cmd) {
     }
   });
 
+  if (shard.active()) {
+    // The verdicts go to DIR/shards/results-I-of-N.json; --merge writes the reports. A shard
+    // that ran to the end exits 0 whatever its verdicts, so the merge job (afterok) runs.
+    nlohmann::json j{
+        {"suite", fs::absolute(cmd.suite).string()},
+        {"refs", fs::absolute(cmd.refsDir).string()},
+        {"refs_given", cmd.refsGiven},
+        {"filter", cmd.filter},
+        {"started", started},
+        {"jobs", cmd.jobs},
+        {"threads", ro.threads},
+        {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+        {"cases", nlohmann::json::array()}};
+    for (const auto& r : results) j["cases"].push_back(caseResultToJson(r));
+    const fs::path file = fs::path(cmd.outDir) / "shards" / ("results-" + shard.tag() + ".json");
+    fs::create_directories(file.parent_path(), ec);
+    writeAtomically(file.string(), [&](const std::string& tmp) {
+      std::ofstream out(tmp);
+      out << j.dump(1) << "\n";
+      if (!out) throw InputError(file.string() + ": cannot write");
+    });
+    markShardDone(cmd.outDir, shard);
+    int failed = 0;
+    for (const auto& r : results) failed += !r.passed;
+    std::printf(
+        "relief regress: shard %s: %zu cases, %d failed; merge with relief regress --merge %s\n",
+        cmd.shard.c_str(), results.size(), failed, cmd.outDir.c_str());
+    return 0;
+  }
+
   RunInfo run;
   run.suiteName = suite.name;
   run.suitePath = cmd.suite;
@@ -227,13 +278,131 @@ int runRegress(RegressCommand cmd) {
   return failed ? 1 : 0;
 }
 
+// `--merge DIR`: every shard's verdicts, in suite order, as the report, junit.xml and
+// results.json one machine writes; exit 1 when any case failed, as a local run.
+int mergeRegress(const RegressCommand& cmd) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string dir = cmd.merge;
+  const int count = shardCountIn(dir, "relief regress");
+  const std::vector<int> missing = missingShards(dir, count);
+  if (!missing.empty()) {
+    std::string list;
+    for (int i : missing) list += (list.empty() ? "" : ", ") + std::to_string(i);
+    throw InputError(dir + ": shards not finished: " + list + " of " + std::to_string(count) +
+                     " (run them with --shard I/" + std::to_string(count) +
+                     ", or the same --slurm command again)");
+  }
+  std::vector<nlohmann::json> parts;
+  for (int i = 0; i < count; ++i) {
+    const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
+    std::ifstream in(file);
+    try {
+      parts.push_back(nlohmann::json::parse(in));
+    } catch (const std::exception& e) {
+      throw InputError(file.string() + ": unreadable shard results: " + e.what());
+    }
+  }
+  const nlohmann::json& first = parts.front();
+  const Suite suite = loadSuite(first.at("suite"));
+  std::map<std::string, const nlohmann::json*> byName;
+  double wall = 0;
+  for (const auto& p : parts) {
+    if (p.at("suite") != first.at("suite") || p.at("filter") != first.at("filter"))
+      throw InputError(dir + "/shards: the shards ran different suites or filters");
+    wall = std::max(wall, p.value("wall_s", 0.0));
+    for (const auto& c : p.at("cases")) byName[c.at("name").get<std::string>()] = &c;
+  }
+  std::vector<CaseResult> results;
+  for (const auto& c : suite.cases) {
+    if (!matchesFilter(c.name, first.at("filter"))) continue;
+    auto it = byName.find(c.name);
+    if (it == byName.end())
+      throw InputError(dir + ": case " + c.name + " is in no shard's results");
+    results.push_back(caseResultFromJson(*it->second, &c));
+  }
+  RunInfo run;
+  run.suiteName = suite.name;
+  run.suitePath = first.at("suite");
+  run.referencesDir = first.at("refs");
+  run.outputDir = dir;
+  run.started = first.at("started");
+  run.threads = first.value("threads", 0);
+  run.jobs = first.value("jobs", 1);
+  run.command = "relief regress " + shellQuote(run.suitePath) + " -o " + shellQuote(dir) + " (" +
+                std::to_string(count) + " shards, merged)";
+  run.wallSeconds =
+      wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  writeReports(run, results);
+  int failed = 0, slow = 0;
+  for (const auto& r : results) {
+    failed += !r.passed;
+    slow += r.perfFlag;
+    if (!r.passed)
+      std::fprintf(stderr, "relief regress: FAIL %s\n    %s", r.spec->name.c_str(),
+                   (r.error.empty() ? r.comparison.failureText() : r.error + "\n").c_str());
+  }
+  std::printf(
+      "relief regress: %s: %zu cases, %zu passed, %d failed, %d performance flag%s, merged from %d "
+      "shards; report %s\n",
+      suite.name.c_str(), results.size(), results.size() - size_t(failed), failed, slow,
+      slow == 1 ? "" : "s", count, (fs::path(dir) / "report.html").string().c_str());
+  return failed ? 1 : 0;
+}
+
+int submitRegress(const RegressCommand& cmd) {
+  if (cmd.update) throw InputError("--slurm does not apply to --update");
+  if (cmd.outDir.empty()) throw InputError("-o DIR is required");
+  if (cmd.slurm.shards < 1) throw InputError("--shards must be at least 1");
+  const Suite suite = loadSuite(cmd.suite);  // bad input fails here, not on a node
+  (void)suite;
+  const std::string dir = fs::absolute(cmd.outDir).lexically_normal().string();
+  checkWritableFolder(dir);
+  const int n = cmd.slurm.shards;
+  SlurmJob job;
+  job.name = "relief-regress";
+  job.dir = dir;
+  job.count = n;
+  job.indices = missingShards(dir, n);
+  job.shardCommand = {selfExecutable(),
+                      "regress",
+                      fs::absolute(cmd.suite).string(),
+                      "-o",
+                      dir,
+                      "--shard",
+                      "{I}/" + std::to_string(n),
+                      "--threads",
+                      cmd.threads > 0 ? std::to_string(cmd.threads) : std::string("{CPUS}"),
+                      "--jobs",
+                      std::to_string(cmd.jobs)};
+  if (cmd.quiet) job.shardCommand.push_back("--quiet");
+  if (!cmd.refsDir.empty())
+    job.shardCommand.insert(job.shardCommand.end(), {"--refs", fs::absolute(cmd.refsDir).string()});
+  if (!cmd.filter.empty())
+    job.shardCommand.insert(job.shardCommand.end(), {"--filter", cmd.filter});
+  job.mergeCommand = {selfExecutable(), "regress", "--merge", dir};
+  if (job.indices.empty()) {
+    std::printf("relief: all %d shards are done; merging here\n", n);
+    RegressCommand merge = cmd;
+    merge.merge = dir;
+    return mergeRegress(merge);
+  }
+  return submitToSlurm(job, cmd.slurm);
+}
+
 }  // namespace
 
 Command addRegress(CLI::App& app) {
   auto cmd = std::make_shared<RegressCommand>();
   CLI::App* sub = app.add_subcommand(
       "regress", "regression renders checked statistically against stored references");
-  sub->add_option("suite", cmd->suite, "suite file (tests/regression/suite.json)")->required();
+  sub->add_option("suite", cmd->suite, "suite file (tests/regression/suite.json)");
+  sub->add_option("--shard", cmd->shard, "I/N: only shard I of N (verdicts in DIR/shards/)");
+  sub->add_option("--merge", cmd->merge, "DIR: merge its shards into one report");
+  sub->add_flag("--slurm", cmd->slurm.enabled,
+                "submit the shards as a Slurm job array plus a merge job");
+  sub->add_option("--shards", cmd->slurm.shards, "--slurm: number of shards (default 4)");
+  sub->add_option("--slurm-opts", cmd->slurm.extra, "--slurm: extra sbatch options");
+  sub->add_flag("--wait", cmd->slurm.wait, "--slurm: block until merged; exit with its status");
   sub->add_option("-o,--output", cmd->outDir, "output folder: report.html, junit.xml, images");
   sub->add_option("--refs", cmd->refsDir,
                   "references folder (default: references/ next to the suite)");
@@ -242,7 +411,10 @@ Command addRegress(CLI::App& app) {
   sub->add_option("--jobs,-j", cmd->jobs, "cases rendered at the same time (default 1)");
   sub->add_option("--threads", cmd->threads, "threads per render (0 = all cores / jobs)");
   sub->add_flag("--quiet,-q", cmd->quiet, "print only failures and the summary");
-  return [cmd] { return runRegress(*cmd); };
+  return [cmd] {
+    cmd->slurm.quiet = cmd->quiet;
+    return runRegress(*cmd);
+  };
 }
 
 }  // namespace relief::cli

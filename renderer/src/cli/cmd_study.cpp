@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/shards.h"
 #include "compare/metrics.h"
 #include "core/error.h"
 #include "render/image_io.h"
@@ -41,6 +42,9 @@ struct StudyCommand {
   std::string study, outDir;
   bool quick = false, quiet = false, noCharts = false;
   int threads = 0;
+  std::string shard;  // "I/N": only this shard's runs, into DIR/shards/
+  std::string merge;  // DIR: combine its shards into results.csv, charts and index.html
+  SlurmOptions slurm;
 };
 
 // The CSV columns, in order. Scripts read them by name; new ones go at the end.
@@ -314,8 +318,16 @@ int runCharts(const fs::path& dir, bool quiet) {
   return code;
 }
 
+int mergeStudy(const StudyCommand& cmd);
+int submitStudy(const StudyCommand& cmd);
+
 int runStudy(const StudyCommand& cmd) {
   if (cmd.threads < 0) throw InputError("--threads must be >= 0");
+  if (!cmd.merge.empty()) return mergeStudy(cmd);
+  if (cmd.study.empty()) throw InputError("a study file is required (or --merge DIR)");
+  if (cmd.outDir.empty()) throw InputError("-o DIR is required");
+  if (cmd.slurm.enabled) return submitStudy(cmd);
+  const Shard shard = cmd.shard.empty() ? Shard{} : parseShard(cmd.shard);
   const StudyPlan plan = loadStudy(cmd.study, cmd.quick);
   const fs::path dir = cmd.outDir;
   std::error_code ec;
@@ -324,13 +336,24 @@ int runStudy(const StudyCommand& cmd) {
   if (!fs::is_directory(dir / "renders") || !fs::is_directory(dir / "references"))
     throw InputError(dir.string() + ": cannot create the output folder");
   checkOrWriteFingerprint(plan, dir);
-  ResultsFile results((dir / "results.csv").string());
+  if (shard.active()) fs::create_directories(dir / "shards", ec);
+  // A shard keeps its rows apart (DIR/shards/results-I-of-N.csv); `--merge` combines them.
+  ResultsFile results(shard.active()
+                          ? (dir / "shards" / ("results-" + shard.tag() + ".csv")).string()
+                          : (dir / "results.csv").string());
+  std::vector<bool> mine(plan.runs.size(), true);
+  for (size_t i = 0; i < plan.runs.size(); ++i) mine[i] = shard.owns(i);
 
-  size_t todo = 0;
-  for (const auto& run : plan.runs) todo += results.done(run.key(plan)) ? 0 : 1;
+  size_t todo = 0, total = 0;
+  for (size_t i = 0; i < plan.runs.size(); ++i) {
+    if (!mine[i]) continue;
+    ++total;
+    todo += results.done(plan.runs[i].key(plan)) ? 0 : 1;
+  }
   if (!cmd.quiet)
-    std::fprintf(stderr, "relief: study %s: %zu runs (%zu done before, %zu to render) -> %s\n",
-                 plan.name.c_str(), plan.runs.size(), plan.runs.size() - todo, todo, dir.c_str());
+    std::fprintf(stderr, "relief: study %s%s: %zu runs (%zu done before, %zu to render) -> %s\n",
+                 plan.name.c_str(), shard.active() ? (", shard " + cmd.shard).c_str() : "", total,
+                 total - todo, todo, dir.c_str());
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
@@ -340,7 +363,9 @@ int runStudy(const StudyCommand& cmd) {
   Image reference;
   std::set<std::string> warmed;  // method|scene variant pairs whose one-off costs are paid
   bool interrupted = false;
-  for (const StudyRun& run : plan.runs) {
+  for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
+    if (!mine[runIndex]) continue;
+    const StudyRun& run = plan.runs[runIndex];
     const std::string key = run.key(plan), sceneKey = run.sceneKey(plan);
     const StudyScene& scene = plan.scenes[run.scene];
     if (results.done(key)) continue;
@@ -455,6 +480,18 @@ int runStudy(const StudyCommand& cmd) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
+  if (shard.active()) {
+    if (interrupted) {
+      std::fprintf(stderr, "relief: shard %s interrupted; run it again to finish\n",
+                   cmd.shard.c_str());
+      return 130;
+    }
+    markShardDone(dir.string(), shard);
+    if (!cmd.quiet)
+      std::fprintf(stderr, "relief: shard %s: %zu runs in %s\n", cmd.shard.c_str(),
+                   results.rows().size(), dir.c_str());
+    return 0;
+  }
   writeResultsJson(plan, results, dir);
   if (interrupted) {
     std::fprintf(stderr,
@@ -470,20 +507,120 @@ int runStudy(const StudyCommand& cmd) {
   return runCharts(dir, cmd.quiet) == 0 ? 0 : 1;
 }
 
+// `--merge DIR`: the shards' rows, in the plan's order, as the one results.csv a single
+// machine writes; then results.json, charts and index.html as usual.
+int mergeStudy(const StudyCommand& cmd) {
+  const fs::path dir = cmd.merge;
+  const std::string fingerprintPath = (dir / "study.json").string();
+  std::error_code ec;
+  if (!fs::exists(fingerprintPath, ec))
+    throw InputError(dir.string() + ": not a study folder (no study.json)");
+  const json info = readSceneJson(fingerprintPath);
+  const StudyPlan plan = loadStudy(info.value("study", ""), info.value("quick", false));
+  checkOrWriteFingerprint(plan, dir);
+  const int count = shardCountIn(dir.string(), "relief study");
+  const std::vector<int> missing = missingShards(dir.string(), count);
+  if (!missing.empty()) {
+    std::string list;
+    for (int i : missing) list += (list.empty() ? "" : ", ") + std::to_string(i);
+    throw InputError(dir.string() + ": shards not finished: " + list + " of " +
+                     std::to_string(count) + " (run them with --shard I/" + std::to_string(count) +
+                     ", or the same --slurm command again)");
+  }
+  std::map<std::string, std::vector<std::string>> byKey;
+  for (int i = 0; i < count; ++i) {
+    ResultsFile part((dir / "shards" / ("results-" + Shard{i, count}.tag() + ".csv")).string());
+    for (const auto& row : part.rows()) byKey[row[0]] = row;
+  }
+  std::string text = joinCsv(kColumns);
+  for (const auto& run : plan.runs) {
+    auto it = byKey.find(run.key(plan));
+    if (it == byKey.end())
+      throw InputError(dir.string() + ": run " + run.key(plan) + " is in no shard's results");
+    text += joinCsv(it->second);
+  }
+  const std::string csv = (dir / "results.csv").string();
+  writeAtomically(csv, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw InputError(csv + ": cannot write");
+  });
+  ResultsFile merged(csv);
+  writeResultsJson(plan, merged, dir);
+  if (!cmd.quiet)
+    std::fprintf(stderr, "relief: merged %d shards: %zu runs in %s/results.csv\n", count,
+                 merged.rows().size(), dir.c_str());
+  if (cmd.noCharts) return 0;
+  return runCharts(dir, cmd.quiet) == 0 ? 0 : 1;
+}
+
+// `--slurm`: a job array of the unfinished shards and a merge job after it.
+int submitStudy(const StudyCommand& cmd) {
+  if (cmd.slurm.shards < 1) throw InputError("--shards must be at least 1");
+  // The shards load the study by its absolute path: so does the fingerprint written here.
+  const std::string study = fs::absolute(cmd.study).lexically_normal().string();
+  const StudyPlan plan = loadStudy(study, cmd.quick);  // bad input fails here, not on a node
+  const std::string dir = fs::absolute(cmd.outDir).lexically_normal().string();
+  checkWritableFolder(dir);
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "renders", ec);
+  fs::create_directories(fs::path(dir) / "references", ec);
+  checkOrWriteFingerprint(plan, dir);
+  const int n = cmd.slurm.shards;
+  SlurmJob job;
+  job.name = "relief-study";
+  job.dir = dir;
+  job.count = n;
+  job.indices = missingShards(dir, n);
+  job.shardCommand = {selfExecutable(),
+                      "study",
+                      study,
+                      "-o",
+                      dir,
+                      "--shard",
+                      "{I}/" + std::to_string(n),
+                      "--quiet",
+                      "--threads",
+                      cmd.threads > 0 ? std::to_string(cmd.threads) : std::string("{CPUS}")};
+  if (cmd.quick) job.shardCommand.push_back("--quick");
+  job.mergeCommand = {selfExecutable(), "study", "--merge", dir};
+  if (cmd.noCharts) job.mergeCommand.push_back("--no-charts");
+  if (cmd.quiet) job.mergeCommand.push_back("--quiet");
+  if (job.indices.empty()) {
+    std::printf("relief: all %d shards are done; merging here\n", n);
+    StudyCommand merge = cmd;
+    merge.merge = dir;
+    return mergeStudy(merge);
+  }
+  return submitToSlurm(job, cmd.slurm);
+}
+
 }  // namespace
 
 Command addStudy(CLI::App& app) {
   auto cmd = std::make_shared<StudyCommand>();
   CLI::App* sub = app.add_subcommand(
       "study", "sweep methods and scene parameters; chart speed against accuracy");
-  sub->add_option("study", cmd->study, "study file (see scenes/studies/README.md)")->required();
-  sub->add_option("-o,--output", cmd->outDir, "output folder (resumes the runs it holds)")
-      ->required();
+  sub->add_option("study", cmd->study, "study file (see scenes/studies/README.md)");
+  sub->add_option("-o,--output", cmd->outDir, "output folder (resumes the runs it holds)");
+  sub->add_option("--shard", cmd->shard,
+                  "I/N: render only shard I of N (results in DIR/shards/; see --merge)");
+  sub->add_option("--merge", cmd->merge,
+                  "DIR: combine its shards into results.csv, charts and index.html");
+  sub->add_flag("--slurm", cmd->slurm.enabled,
+                "submit the shards as a Slurm job array plus a merge job");
+  sub->add_option("--shards", cmd->slurm.shards, "--slurm: number of shards (default 4)");
+  sub->add_option("--slurm-opts", cmd->slurm.extra,
+                  "--slurm: extra sbatch options, e.g. \"--partition=gpu --time=2:00:00\"");
+  sub->add_flag("--wait", cmd->slurm.wait, "--slurm: block until merged; exit with its status");
   sub->add_flag("--quick", cmd->quick, "the study's small variant (tests, a first look)");
   sub->add_option("--threads", cmd->threads, "worker threads (0 = all cores)");
   sub->add_flag("--no-charts", cmd->noCharts, "results only; no charts or index.html");
   sub->add_flag("--quiet,-q", cmd->quiet, "no progress");
-  return [cmd] { return runStudy(*cmd); };
+  return [cmd] {
+    cmd->slurm.quiet = cmd->quiet;
+    return runStudy(*cmd);
+  };
 }
 
 }  // namespace relief::cli

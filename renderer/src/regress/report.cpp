@@ -383,6 +383,108 @@ std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results)
   return x.str();
 }
 
+json caseResultToJson(const CaseResult& r) {
+  const Comparison& c = r.comparison;
+  json checks = json::array();
+  for (const auto& ch : c.checks) checks.push_back({ch.name, ch.passed, ch.decisive, ch.summary});
+  // NaN and infinities do not survive JSON: store them as strings.
+  auto num = [](double v) { return std::isfinite(v) ? json(v) : json(std::to_string(v)); };
+  auto arr = [&](const double* v, int n) {
+    json a = json::array();
+    for (int i = 0; i < n; ++i) a.push_back(num(v[i]));
+    return a;
+  };
+  return {
+      {"name", r.spec ? r.spec->name : ""},
+      {"passed", r.passed},
+      {"error", r.error},
+      {"compared", r.compared},
+      {"seconds", r.seconds},
+      {"render_s", r.renderSeconds},
+      {"build_s", r.buildSeconds},
+      {"reference_s", r.referenceSeconds},
+      {"perf_flag", r.perfFlag},
+      {"scene_changed", r.sceneChanged},
+      {"reference_info", r.referenceInfo},
+      {"images", {r.referencePng, r.renderPng, r.mapPng, r.tilesPng, r.renderExr}},
+      {"comparison",
+       {{"passed", c.passed},
+        {"checks", checks},
+        {"size", {c.width, c.height}},
+        {"nonfinite", {c.nonFinitePixels, c.firstNonFiniteX, c.firstNonFiniteY}},
+        {"coverage", {c.coverageCertainPixels, c.coverageMismatchPixels}},
+        {"film_to_replica_variance", num(c.filmToReplicaVariance)},
+        {"outlier_terms", c.outlierTerms},
+        {"noise_ratio", num(c.noiseRatio)},
+        {"pixels", {num(c.pixelCritical), c.pixelsFailed, c.pixelsAllowed, num(c.maxAbsPixelZ)}},
+        {"mean_critical", num(c.meanCritical)},
+        {"mean_dof", num(c.meanDof)},
+        {"mean_reference", arr(c.meanReference, 4)},
+        {"mean_render", arr(c.meanRender, 4)},
+        {"mean_z", arr(c.meanZ, 4)},
+        {"mean_relative_difference", arr(c.meanRelativeDifference, 3)},
+        {"tiles", {c.tilesX, c.tilesY, num(c.tileCritical), c.tilesFailed, num(c.maxTileExcess)}},
+        {"absolute", {c.absoluteFailPixels, num(c.absoluteMaxError)}}}}};
+}
+
+CaseResult caseResultFromJson(const json& j, const RegressionCase* spec) {
+  auto num = [](const json& v) {
+    return v.is_string() ? std::strtod(v.get<std::string>().c_str(), nullptr) : v.get<double>();
+  };
+  CaseResult r;
+  r.spec = spec;
+  r.passed = j.at("passed");
+  r.error = j.at("error");
+  r.compared = j.at("compared");
+  r.seconds = j.at("seconds");
+  r.renderSeconds = j.at("render_s");
+  r.buildSeconds = j.at("build_s");
+  r.referenceSeconds = j.at("reference_s");
+  r.perfFlag = j.at("perf_flag");
+  r.sceneChanged = j.at("scene_changed");
+  r.referenceInfo = j.at("reference_info");
+  const json& im = j.at("images");
+  r.referencePng = im[0];
+  r.renderPng = im[1];
+  r.mapPng = im[2];
+  r.tilesPng = im[3];
+  r.renderExr = im[4];
+  const json& cj = j.at("comparison");
+  Comparison& c = r.comparison;
+  c.passed = cj.at("passed");
+  for (const auto& ch : cj.at("checks")) c.checks.push_back({ch[0], ch[1], ch[2], ch[3]});
+  c.width = cj["size"][0];
+  c.height = cj["size"][1];
+  c.nonFinitePixels = cj["nonfinite"][0];
+  c.firstNonFiniteX = cj["nonfinite"][1];
+  c.firstNonFiniteY = cj["nonfinite"][2];
+  c.coverageCertainPixels = cj["coverage"][0];
+  c.coverageMismatchPixels = cj["coverage"][1];
+  c.filmToReplicaVariance = num(cj["film_to_replica_variance"]);
+  c.outlierTerms = cj["outlier_terms"];
+  c.noiseRatio = num(cj["noise_ratio"]);
+  c.pixelCritical = num(cj["pixels"][0]);
+  c.pixelsFailed = cj["pixels"][1];
+  c.pixelsAllowed = cj["pixels"][2];
+  c.maxAbsPixelZ = num(cj["pixels"][3]);
+  c.meanCritical = num(cj["mean_critical"]);
+  c.meanDof = num(cj["mean_dof"]);
+  for (int i = 0; i < 4; ++i) {
+    c.meanReference[i] = num(cj["mean_reference"][i]);
+    c.meanRender[i] = num(cj["mean_render"][i]);
+    c.meanZ[i] = num(cj["mean_z"][i]);
+  }
+  for (int i = 0; i < 3; ++i) c.meanRelativeDifference[i] = num(cj["mean_relative_difference"][i]);
+  c.tilesX = cj["tiles"][0];
+  c.tilesY = cj["tiles"][1];
+  c.tileCritical = num(cj["tiles"][2]);
+  c.tilesFailed = cj["tiles"][3];
+  c.maxTileExcess = num(cj["tiles"][4]);
+  c.absoluteFailPixels = cj["absolute"][0];
+  c.absoluteMaxError = num(cj["absolute"][1]);
+  return r;
+}
+
 json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results) {
   json j;
   j["suite"] = run.suiteName;

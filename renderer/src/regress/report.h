@@ -55,6 +55,12 @@ std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& result
 std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results);
 nlohmann::json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results);
 
+// A case's result as JSON and back (spec excepted), so shards run on other machines can be
+// merged into the same report: everything the reports read, not the per-pixel maps (whose
+// PNGs the shard already wrote).
+nlohmann::json caseResultToJson(const CaseResult& result);
+CaseResult caseResultFromJson(const nlohmann::json& j, const RegressionCase* spec);
+
 // The three files above, written atomically into run.outputDir.
 void writeReports(const RunInfo& run, const std::vector<CaseResult>& results);
 

@@ -1,0 +1,144 @@
+// Studies, regression suites and tiled renders through a real Slurm: the one-node cluster
+// scripts/slurm-local.sh starts for these tests (CTest fixture slurm_cluster, SLURM_CONF
+// set by CTest). Each result must equal the one-machine run's.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "render/image_io.h"
+#include "support/cli_helpers.h"
+
+namespace relief::test {
+namespace {
+
+using Rows = std::map<std::string, std::map<std::string, std::string>>;
+
+// results.csv by key, without the columns that measure time or memory (they differ run to run).
+Rows deterministicRows(const std::filesystem::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<std::string> header;
+  Rows rows;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    std::string c;
+    while (std::getline(ss, c, ',')) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.push_back("");
+    return cells;
+  };
+  const std::set<std::string> timing = {"render_s",
+                                        "total_s",
+                                        "rays_per_s",
+                                        "dicing_s",
+                                        "bvh_s",
+                                        "peak_memory_bytes",
+                                        "process_peak_rss_bytes"};
+  while (std::getline(in, line)) {
+    const auto cells = split(line);
+    if (header.empty()) {
+      header = cells;
+      continue;
+    }
+    auto& row = rows[cells[0]];
+    for (size_t i = 0; i < cells.size() && i < header.size(); ++i)
+      if (!timing.count(header[i])) row[header[i]] = cells[i];
+  }
+  return rows;
+}
+
+std::vector<std::string> keysInOrder(const std::filesystem::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<std::string> keys;
+  std::getline(in, line);
+  while (std::getline(in, line)) keys.push_back(line.substr(0, line.find(',')));
+  return keys;
+}
+
+bool slurmAvailable() {
+  return std::getenv("SLURM_CONF") != nullptr;
+}
+
+TEST(Slurm, QuickStudyGivesTheLocalRows) {
+  ASSERT_TRUE(slurmAvailable()) << "run through CTest (the slurm_cluster fixture sets SLURM_CONF)";
+  TempDir dir("relief-slurm-study");
+  const std::string study = sourcePath("scenes/studies/cost.json");
+  ProcessResult local = runRelief(
+      {"study", study, "--quick", "-o", (dir / "local").string(), "--no-charts", "--quiet"}, 300);
+  ASSERT_TRUE(local.exited && local.exitCode == 0) << local.describe();
+  ProcessResult slurm = runRelief({"study", study, "--quick", "-o", (dir / "slurm").string(),
+                                   "--no-charts", "--slurm", "--shards", "3", "--wait"},
+                                  300);
+  ASSERT_TRUE(slurm.exited && slurm.exitCode == 0) << slurm.describe();
+  EXPECT_NE(slurm.out.find("submitted 3 of 3 shards"), std::string::npos) << slurm.out;
+  const auto want = deterministicRows(dir / "local" / "results.csv");
+  const auto got = deterministicRows(dir / "slurm" / "results.csv");
+  EXPECT_EQ(want.size(), 20u);
+  EXPECT_EQ(got, want);
+  EXPECT_EQ(keysInOrder(dir / "slurm" / "results.csv"), keysInOrder(dir / "local" / "results.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "results.json"));
+}
+
+TEST(Slurm, AFailedShardIsReportedAndResubmittedAlone) {
+  ASSERT_TRUE(slurmAvailable());
+  TempDir dir("relief-slurm-fail");
+  const std::string study = sourcePath("scenes/studies/cost.json");
+  const std::string out = (dir / "study").string();
+  // Shard 1 cannot open its results file: a folder stands where the file goes.
+  std::filesystem::create_directories(dir / "study" / "shards" / "results-1-of-3.csv");
+  const std::vector<std::string> args = {"study",       study,     "--quick",  "-o", out,
+                                         "--no-charts", "--slurm", "--shards", "3",  "--wait"};
+  ProcessResult first = runRelief(args, 300);
+  ASSERT_TRUE(first.exited) << first.describe();
+  EXPECT_EQ(first.exitCode, 1) << first.describe();
+  EXPECT_NE(first.err.find("did not run: 1 "), std::string::npos) << first.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "study" / "results.csv"));
+  // The merge, run by hand, names what is missing.
+  ProcessResult merge = runRelief({"study", "--merge", out, "--no-charts"});
+  EXPECT_TRUE(merge.exited && merge.exitCode == 2) << merge.describe();
+  EXPECT_NE(merge.err.find("shards not finished: 1 of 3"), std::string::npos) << merge.err;
+
+  std::filesystem::remove_all(dir / "study" / "shards" / "results-1-of-3.csv");
+  ProcessResult again = runRelief(args, 300);
+  ASSERT_TRUE(again.exited && again.exitCode == 0) << again.describe();
+  EXPECT_NE(again.out.find("submitted 1 of 3 shards"), std::string::npos) << again.out;
+  ProcessResult local = runRelief(
+      {"study", study, "--quick", "-o", (dir / "local").string(), "--no-charts", "--quiet"}, 300);
+  ASSERT_TRUE(local.exited && local.exitCode == 0) << local.describe();
+  EXPECT_EQ(deterministicRows(dir / "study" / "results.csv"),
+            deterministicRows(dir / "local" / "results.csv"));
+}
+
+TEST(Slurm, QuickRegressionSuiteGivesTheLocalVerdicts) {
+  ASSERT_TRUE(slurmAvailable());
+  TempDir dir("relief-slurm-regress");
+  const std::string suite = sourcePath("tests/regression/suite.json");
+  ProcessResult local =
+      runRelief({"regress", suite, "-o", (dir / "local").string(), "--quiet"}, 600);
+  ASSERT_TRUE(local.exited) << local.describe();
+  ProcessResult slurm = runRelief({"regress", suite, "-o", (dir / "slurm").string(), "--quiet",
+                                   "--slurm", "--shards", "2", "--wait"},
+                                  600);
+  ASSERT_TRUE(slurm.exited) << slurm.describe();
+  EXPECT_EQ(slurm.exitCode, local.exitCode) << slurm.describe();
+  std::ifstream a(dir / "local" / "results.json"), b(dir / "slurm" / "results.json");
+  const nlohmann::json ja = nlohmann::json::parse(a), jb = nlohmann::json::parse(b);
+  ASSERT_EQ(ja["cases"], jb["cases"]);
+  EXPECT_EQ(ja["failed"], jb["failed"]);
+  std::map<std::string, nlohmann::json> want, got;
+  for (const auto& c : ja["results"])
+    want[c["name"]] = {c["passed"], c["error"], c.value("checks", nlohmann::json())};
+  for (const auto& c : jb["results"])
+    got[c["name"]] = {c["passed"], c["error"], c.value("checks", nlohmann::json())};
+  EXPECT_EQ(got, want);
+  EXPECT_GE(want.size(), 18u);
+  EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "junit.xml"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "report.html"));
+}
+
+}  // namespace
+}  // namespace relief::test
