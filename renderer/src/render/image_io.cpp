@@ -61,6 +61,11 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
       OIIO::ImageSpec spec(w, h, int(nc),
                            options.halfFloat ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
       spec.channelnames = image.channels;
+      spec.x = image.originX;
+      spec.y = image.originY;
+      spec.full_x = spec.full_y = 0;
+      spec.full_width = image.frameWidth();
+      spec.full_height = image.frameHeight();
       spec.alpha_channel = image.channelIndex("A");
       spec.z_channel = image.channelIndex("Z");
       spec.attribute("compression", "zip");
@@ -91,20 +96,46 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
   });
 }
 
+namespace {
+
+// Size, window, channels and metadata of `spec` (no pixels).
+Image imageFromSpec(const OIIO::ImageSpec& spec) {
+  Image img;
+  img.width = spec.width;
+  img.height = spec.height;
+  img.channels = spec.channelnames;
+  // Only a true crop records its frame, so whole images stay as they always were.
+  if (spec.x != spec.full_x || spec.y != spec.full_y || spec.width != spec.full_width ||
+      spec.height != spec.full_height) {
+    img.originX = spec.x - spec.full_x;
+    img.originY = spec.y - spec.full_y;
+    img.fullWidth = spec.full_width;
+    img.fullHeight = spec.full_height;
+  }
+  for (const auto& p : spec.extra_attribs) img.metadata[p.name().string()] = p.get_string();
+  return img;
+}
+
+}  // namespace
+
 Image readImage(const std::string& path) {
   OIIO::ImageBuf buf(path);
   if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
     throw InputError(path + ": cannot read image: " + buf.geterror());
   const OIIO::ImageSpec& spec = buf.spec();
-  Image img;
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = spec.channelnames;
+  Image img = imageFromSpec(spec);
   img.pixels.resize(size_t(spec.width) * spec.height * spec.nchannels);
-  buf.get_pixels(OIIO::ROI(0, spec.width, 0, spec.height, 0, 1, 0, spec.nchannels),
-                 OIIO::TypeDesc::FLOAT, img.pixels.data());
-  for (const auto& p : spec.extra_attribs) img.metadata[p.name().string()] = p.get_string();
+  // The ROI is in the file's pixel coordinates, i.e. from the data window's corner.
+  buf.get_pixels(
+      OIIO::ROI(spec.x, spec.x + spec.width, spec.y, spec.y + spec.height, 0, 1, 0, spec.nchannels),
+      OIIO::TypeDesc::FLOAT, img.pixels.data());
   return img;
+}
+
+Image readImageHeader(const std::string& path) {
+  std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(path);
+  if (!in) throw InputError(path + ": cannot read image: " + OIIO::geterror());
+  return imageFromSpec(in->spec());
 }
 
 }  // namespace relief

@@ -15,11 +15,15 @@ struct WriteOptions {
 
 // The extension picks the format: .exr (all channels, linear), .png/.jpg (RGB, sRGB, 8-bit),
 // .hdr/.tif as OpenImageIO writes them. Throws InputError for an unknown extension or an
-// unwritable folder.
+// unwritable folder. EXR keeps a crop's place in its frame as the data window.
 void writeImage(const Image& image, const std::string& path, const WriteOptions& options = {});
 
-// Reads any image OpenImageIO can; channel names as stored.
+// Reads any image OpenImageIO can; channel names as stored. An EXR whose data window is a
+// crop of its display window comes back as the crop, with
+// Image::originX/originY/fullWidth/fullHeight.
 Image readImage(const std::string& path);
+// The same without the pixels (Image::pixels empty): size, window, channels, metadata.
+Image readImageHeader(const std::string& path);
 
 // Writes `write(tmpPath)` then renames tmpPath to `path` (same folder, keeps the extension).
 void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
