@@ -27,13 +27,14 @@ void Film::add(int x, int y, const RadianceSample& s) {
   p.depth += s.depth;
 }
 
-Image Film::finish() const {
+Image Film::finish(bool normalLength) const {
   Image img;
   img.width = width_;
   img.height = height_;
   img.channels = {"R",        "G",          "B",          "A",         "N.X",
                   "N.Y",      "N.Z",        "Z",          "albedo.R",  "albedo.G",
                   "albedo.B", "variance.R", "variance.G", "variance.B"};
+  if (normalLength) img.channels.push_back("N.length");
   const size_t nc = img.channels.size();
   img.pixels.assign(size_t(width_) * height_ * nc, 0.0f);
   for (size_t i = 0; i < pixels_.size(); ++i) {
@@ -50,6 +51,7 @@ Image Film::finish() const {
     out[3] = float(p.alpha * inv);
     double nl = 0;
     for (int c = 0; c < 3; ++c) nl += p.normal[c] * p.normal[c];
+    if (normalLength) out[14] = float(std::sqrt(nl) * inv);
     nl = nl > 0 ? 1.0 / std::sqrt(nl) : 0.0;
     for (int c = 0; c < 3; ++c) out[4 + c] = float(p.normal[c] * nl);
     // Depth averaged over the samples that hit.

@@ -58,7 +58,9 @@ class Film {
   Film(int width, int height);
   void add(int x, int y, const RadianceSample& s);
   // Channels: R G B A, N.X N.Y N.Z, Z, albedo.R/G/B, variance.R/G/B (variance of the mean).
-  Image finish() const;
+  // With normalLength, one more: N.length = |Σ N| / n, which `relief merge` needs to add up
+  // the normals of sample ranges exactly (N alone is the sum's direction only).
+  Image finish(bool normalLength = false) const;
   int width() const { return width_; }
   int height() const { return height_; }
   uint32_t samples(int x, int y) const { return pixels_[size_t(y) * width_ + x].n; }

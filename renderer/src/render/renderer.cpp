@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 
 #include <chrono>
+#include <stdexcept>
 
 #include "core/progress.h"
 #include "core/sampler.h"
@@ -55,9 +56,10 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options)
 
 Renderer::~Renderer() = default;
 
+// Tiles start at the rect's corner: where the tile edges fall does not change a pixel.
 template <class PerPixel>
-void Renderer::forEachTile(const char* label, PerPixel&& perPixel) {
-  const int w = scene_.render.width, h = scene_.render.height;
+void Renderer::forEachTile(const char* label, const PixelRect& rect, PerPixel&& perPixel) {
+  const int w = rect.width(), h = rect.height();
   const int tilesX = (w + kTileSize - 1) / kTileSize, tilesY = (h + kTileSize - 1) / kTileSize;
   const int threads =
       options_.threads > 0 ? options_.threads : tbb::this_task_arena::max_concurrency();
@@ -70,10 +72,11 @@ void Renderer::forEachTile(const char* label, PerPixel&& perPixel) {
                           if (options_.cancel && options_.cancel->load(std::memory_order_relaxed))
                             return;
                           const int tx = tile % tilesX, ty = tile / tilesX;
-                          const int x1 = std::min(w, (tx + 1) * kTileSize),
-                                    y1 = std::min(h, (ty + 1) * kTileSize);
-                          for (int y = ty * kTileSize; y < y1; ++y)
-                            for (int x = tx * kTileSize; x < x1; ++x) perPixel(x, y);
+                          const int x0 = rect.x0 + tx * kTileSize, y0 = rect.y0 + ty * kTileSize;
+                          const int x1 = std::min(rect.x1, x0 + kTileSize),
+                                    y1 = std::min(rect.y1, y0 + kTileSize);
+                          for (int y = y0; y < y1; ++y)
+                            for (int x = x0; x < x1; ++x) perPixel(x, y);
                           progress.advance();
                         }
                       });
@@ -83,22 +86,36 @@ void Renderer::forEachTile(const char* label, PerPixel&& perPixel) {
 
 Image Renderer::render(RenderStats* stats) {
   const auto& settings = scene_.render;
-  Film film(settings.width, settings.height);
+  const PixelRect frame{0, 0, settings.width, settings.height};
+  const PixelRect rect = options_.crop.empty() ? frame : options_.crop;
+  const int sampleEnd = options_.sampleEnd > 0 ? options_.sampleEnd : settings.spp;
+  const bool part = !(rect == frame) || options_.sampleBegin != 0 || sampleEnd != settings.spp;
+  if (!frame.contains(rect) || options_.sampleBegin < 0 || options_.sampleBegin >= sampleEnd ||
+      sampleEnd > settings.spp)
+    throw std::invalid_argument("Renderer: crop or sample range outside the render");
+  Film film(rect.width(), rect.height());
   tbb::enumerable_thread_specific<Arena> arenas;
   tbb::enumerable_thread_specific<RayCounts> counts;
   const auto start = std::chrono::steady_clock::now();
-  forEachTile("render", [&](int x, int y) {
+  forEachTile("render", rect, [&](int x, int y) {
     Arena& arena = arenas.local();
     RayCounts& c = counts.local();
-    for (int i = 0; i < settings.spp; ++i) {
+    // Welford in double, as in a whole render: a part's mean and M2 are those of its samples.
+    for (int i = options_.sampleBegin; i < sampleEnd; ++i) {
       Sampler sampler(uint32_t(x), uint32_t(y), uint32_t(i), settings.seed);
       const glm::vec2 offset = filterOffset(settings, sampler.get2D(dims::kPixel));
       const Ray ray = camera_.generate(float(x) + offset.x, float(y) + offset.y);
-      film.add(x, y, integrator_->Li(ray, sampler, arena, c));
+      film.add(x - rect.x0, y - rect.y0, integrator_->Li(ray, sampler, arena, c));
       arena.reset();
     }
   });
-  Image image = film.finish();
+  Image image = film.finish(part);
+  if (!(rect == frame)) {
+    image.originX = rect.x0;
+    image.originY = rect.y0;
+    image.fullWidth = frame.width();
+    image.fullHeight = frame.height();
+  }
   if (stats) {
     stats->renderSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -113,7 +130,7 @@ Image Renderer::render(RenderStats* stats) {
       stats->rays.bounce += c.bounce;
       stats->rays.nonFinite += c.nonFinite;
     }
-    stats->spp = settings.spp;
+    stats->spp = sampleEnd - options_.sampleBegin;
     stats->partial = options_.cancel && options_.cancel->load();
   }
   if (options_.cancel && options_.cancel->load()) image.metadata["relief:partial"] = "1";
@@ -126,7 +143,7 @@ double Renderer::rawCameraRays(int spp, uint64_t* rays) {
   const auto start = std::chrono::steady_clock::now();
   // The same pixels and tile order as a render, but rays made as cheaply as possible (a
   // hashed jitter, not the Sobol sampler), so the figure is Embree's, not ours.
-  forEachTile("raw embree", [&](int x, int y) {
+  forEachTile("raw embree", {0, 0, settings.width, settings.height}, [&](int x, int y) {
     uint64_t& n = hits.local();
     for (int i = 0; i < spp; ++i) {
       const uint32_t h = hashCombine(hashCombine(uint32_t(x), uint32_t(y)), uint32_t(i));

@@ -19,6 +19,11 @@ struct RenderOptions {
   bool quiet = false;
   const std::atomic<bool>* cancel = nullptr;  // set by signal handlers: stop after current tiles
   AccelOptions accel;
+  // One part of a render, for `relief merge`: only the pixels of `crop` (full-frame
+  // coordinates; empty = the whole frame) and sample indices [sampleBegin, sampleEnd) of each
+  // (sampleEnd 0 = the scene's spp). Every pixel value is the one a whole render gives.
+  PixelRect crop;
+  int sampleBegin = 0, sampleEnd = 0;
 };
 
 struct RenderStats {
@@ -35,6 +40,9 @@ class Renderer {
   Renderer(const Scene& scene, const RenderOptions& options);
   ~Renderer();
 
+  // The frame, or for a part the crop (Image::originX/originY in the frame) with the extra channel
+  // N.length (see Film::finish). Throws std::invalid_argument for a crop or sample range
+  // outside the render (the CLI checks them first, with messages).
   Image render(RenderStats* stats);
   // Raw Embree throughput: one rtcIntersect1 per camera sample, no shading (for bench).
   double rawCameraRays(int spp, uint64_t* rays);
@@ -48,7 +56,7 @@ class Renderer {
 
  private:
   template <class PerPixel>
-  void forEachTile(const char* label, PerPixel&& perPixel);
+  void forEachTile(const char* label, const PixelRect& rect, PerPixel&& perPixel);
 
   const Scene& scene_;
   RenderOptions options_;
