@@ -1,0 +1,529 @@
+#include "render/partial_image.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <tuple>
+
+#include "core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace relief {
+
+namespace {
+
+// FNV-1a, 64-bit: stable across machines and builds, which is all a fingerprint needs.
+uint64_t fnv1a(const char* data, size_t size, uint64_t h = 0xcbf29ce484222325ull) {
+  for (size_t i = 0; i < size; ++i) {
+    h ^= (unsigned char)data[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+std::string hex64(uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
+  return buf;
+}
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// Strict non-negative integer (no sign, no spaces, no trailing text).
+bool parseInt(const std::string& s, size_t* pos, int* out) {
+  const size_t start = *pos;
+  long long v = 0;
+  while (*pos < s.size() && s[*pos] >= '0' && s[*pos] <= '9') {
+    v = v * 10 + (s[*pos] - '0');
+    if (v > 1000000000) return false;
+    ++*pos;
+  }
+  *out = int(v);
+  return *pos > start;
+}
+
+bool parseIntList(const std::string& s, char sep, int count, int* out) {
+  size_t pos = 0;
+  for (int i = 0; i < count; ++i) {
+    if (i > 0 && (pos >= s.size() || s[pos++] != sep)) return false;
+    if (!parseInt(s, &pos, &out[i])) return false;
+  }
+  return pos == s.size();
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  for (auto& c : ext) c = char(std::tolower((unsigned char)c));
+  return ext;
+}
+
+const std::string* findMeta(const Image& image, const char* key) {
+  const auto it = image.metadata.find(key);
+  return it == image.metadata.end() ? nullptr : &it->second;
+}
+
+int positiveMeta(const std::string& file, const Image& header, const char* key) {
+  const std::string* v = findMeta(header, key);
+  int n = 0;
+  if (!v || !parseIntList(*v, ',', 1, &n) || n < 1)
+    throw InputError(
+        file + ": " +
+        (v ? "bad " + std::string(key) + " '" + *v + "'" : "no " + std::string(key) + " metadata") +
+        " (not an EXR written by relief render?)");
+  return n;
+}
+
+std::vector<std::string> withoutPartChannels(std::vector<std::string> channels) {
+  channels.erase(std::remove(channels.begin(), channels.end(), kNormalLengthChannel),
+                 channels.end());
+  return channels;
+}
+
+std::string describeFrame(int w, int h, int spp) {
+  return std::to_string(w) + "x" + std::to_string(h) + ", " + std::to_string(spp) + " spp";
+}
+
+struct MissingPiece {
+  PixelRect rect;
+  SampleRange samples;
+};
+
+// Missing cells into rectangles: runs along each row of cells, then runs that continue the
+// one above with the same columns and samples.
+std::vector<std::string> coalesce(const std::vector<std::vector<MissingPiece>>& rows) {
+  std::vector<MissingPiece> done, open;
+  for (const auto& row : rows) {
+    std::vector<MissingPiece> runs;
+    for (const MissingPiece& m : row) {
+      bool joined = false;
+      for (auto& r : runs)
+        if (r.rect.x1 == m.rect.x0 && r.rect.y0 == m.rect.y0 &&
+            r.samples.begin == m.samples.begin && r.samples.end == m.samples.end) {
+          r.rect.x1 = m.rect.x1;
+          joined = true;
+          break;
+        }
+      if (!joined) runs.push_back(m);
+    }
+    std::vector<MissingPiece> next;
+    for (MissingPiece r : runs) {
+      for (auto it = open.begin(); it != open.end(); ++it)
+        if (it->rect.x0 == r.rect.x0 && it->rect.x1 == r.rect.x1 && it->rect.y1 == r.rect.y0 &&
+            it->samples.begin == r.samples.begin && it->samples.end == r.samples.end) {
+          r.rect.y0 = it->rect.y0;
+          open.erase(it);
+          break;
+        }
+      next.push_back(r);
+    }
+    done.insert(done.end(), open.begin(), open.end());  // not continued by this row
+    open = std::move(next);
+  }
+  done.insert(done.end(), open.begin(), open.end());
+  std::sort(done.begin(), done.end(), [](const MissingPiece& a, const MissingPiece& b) {
+    return std::tie(a.rect.y0, a.rect.x0, a.samples.begin) <
+           std::tie(b.rect.y0, b.rect.x0, b.samples.begin);
+  });
+  std::vector<std::string> out;
+  for (const auto& m : done)
+    out.push_back("crop " + formatCrop(m.rect) + " samples " + formatSampleRange(m.samples));
+  return out;
+}
+
+PixelRect intersect(const PixelRect& a, const PixelRect& b) {
+  return {std::max(a.x0, b.x0), std::max(a.y0, b.y0), std::min(a.x1, b.x1), std::min(a.y1, b.y1)};
+}
+
+}  // namespace
+
+bool parseCrop(const std::string& text, PixelRect* crop) {
+  int v[4];
+  if (!parseIntList(text, ',', 4, v)) return false;
+  *crop = {v[0], v[1], v[2], v[3]};
+  return true;
+}
+
+bool parseSampleRange(const std::string& text, SampleRange* range) {
+  int v[2];
+  if (!parseIntList(text, ':', 2, v)) return false;
+  *range = {v[0], v[1]};
+  return true;
+}
+
+std::string formatCrop(const PixelRect& c) {
+  return std::to_string(c.x0) + "," + std::to_string(c.y0) + "," + std::to_string(c.x1) + "," +
+         std::to_string(c.y1);
+}
+
+std::string formatSampleRange(const SampleRange& r) {
+  return std::to_string(r.begin) + ":" + std::to_string(r.end);
+}
+
+std::string renderFingerprint(const Scene& scene) {
+  const RenderSettings& r = scene.render;
+  std::string text = std::string("relief ") + RELIEF_VERSION + "\n";
+  std::ifstream in(scene.path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A scene built in memory (a study's variant) has no file: its name stands in.
+  text += "scene " + (in ? hex64(fnv1a(bytes.data(), bytes.size())) : scene.path) + "\n";
+  text += "size " + std::to_string(r.width) + "x" + std::to_string(r.height) + "\n";
+  text += "spp " + std::to_string(r.spp) + "\nseed " + std::to_string(r.seed) + "\n";
+  text += "integrator " + r.integrator + "\nmax_depth " + std::to_string(r.maxDepth) + "\n";
+  text += "filter " + r.filter + " " + number(r.filterRadius) + "\n";
+  text += std::string("relief ") + reliefMethodName(r.relief) + "\n";
+  text += "dicing " + number(r.dicingRate) + " " + number(r.hybridDicingRate) + "\n";
+  text += "shadow_terminator " + std::to_string(int(r.shadowTerminator)) + "\n";
+  return hex64(fnv1a(text.data(), text.size()));
+}
+
+void setRenderMetadata(Image& image, const Scene& scene) {
+  image.metadata[kMetaScene] = scene.path;
+  image.metadata[kMetaSpp] = std::to_string(scene.render.spp);
+  image.metadata[kMetaSeed] = std::to_string(scene.render.seed);
+  image.metadata[kMetaIntegrator] = scene.render.integrator;
+  image.metadata[kMetaRelief] = reliefMethodName(scene.render.relief);
+  image.metadata[kMetaFullWidth] = std::to_string(scene.render.width);
+  image.metadata[kMetaFullHeight] = std::to_string(scene.render.height);
+  image.metadata[kMetaFingerprint] = renderFingerprint(scene);
+}
+
+void setPartMetadata(Image& image, const PixelRect& crop, const SampleRange& samples) {
+  image.metadata[kMetaCrop] = formatCrop(crop);
+  image.metadata[kMetaSamples] = formatSampleRange(samples);
+}
+
+SampleStats combine(const SampleStats& a, const SampleStats& b) {
+  if (a.n == 0) return b;
+  if (b.n == 0) return a;
+  SampleStats out;
+  out.n = a.n + b.n;
+  const double delta = b.mean - a.mean;
+  out.mean = a.mean + delta * (b.n / out.n);
+  out.m2 = a.m2 + b.m2 + delta * delta * (a.n * b.n / out.n);
+  return out;
+}
+
+SampleStats statsFromMeanVariance(double n, double mean, double varianceOfMean) {
+  return {n, mean, varianceOfMean * n * (n - 1)};
+}
+
+double varianceOfMean(const SampleStats& s) {
+  return s.n > 1 ? s.m2 / (s.n - 1) * (1.0 / s.n) : 0.0;
+}
+
+PartInfo describePart(const std::string& file, const Image& header) {
+  if (lowerExtension(file) != ".exr")
+    throw InputError(file +
+                     ": not an EXR (relief merge takes the .exr files of relief render, e.g. "
+                     "with --crop or --samples)");
+  if (!findMeta(header, kMetaFingerprint))
+    throw InputError(file + ": not a relief render part (no " + std::string(kMetaFingerprint) +
+                     " metadata; parts come from relief render ... -o PART.exr)");
+  if (const std::string* p = findMeta(header, kMetaPartial); p && *p == "1")
+    throw InputError(file + ": the render was interrupted or the merge incomplete (" +
+                     std::string(kMetaPartial) + "); render that part again");
+  PartInfo part;
+  part.file = file;
+  part.header = header;
+  part.fingerprint = *findMeta(header, kMetaFingerprint);
+  part.fullWidth = positiveMeta(file, header, kMetaFullWidth);
+  part.fullHeight = positiveMeta(file, header, kMetaFullHeight);
+  part.spp = positiveMeta(file, header, kMetaSpp);
+  const PixelRect frame{0, 0, part.fullWidth, part.fullHeight};
+  part.crop = frame;
+  part.samples = {0, part.spp};
+  if (const std::string* c = findMeta(header, kMetaCrop)) {
+    if (!parseCrop(*c, &part.crop) || part.crop.empty() || !frame.contains(part.crop))
+      throw InputError(file + ": bad " + std::string(kMetaCrop) + " '" + *c + "' for a " +
+                       std::to_string(part.fullWidth) + "x" + std::to_string(part.fullHeight) +
+                       " frame");
+  }
+  if (const std::string* s = findMeta(header, kMetaSamples)) {
+    if (!parseSampleRange(*s, &part.samples) || part.samples.begin >= part.samples.end ||
+        part.samples.end > part.spp)
+      throw InputError(file + ": bad " + std::string(kMetaSamples) + " '" + *s + "' for " +
+                       std::to_string(part.spp) + " spp");
+  }
+  if (!(header.window() == part.crop) || header.frameWidth() != part.fullWidth ||
+      header.frameHeight() != part.fullHeight)
+    throw InputError(file + ": its pixels (" + formatCrop(header.window()) + " of " +
+                     std::to_string(header.frameWidth()) + "x" +
+                     std::to_string(header.frameHeight()) + ") are not the crop " +
+                     formatCrop(part.crop) + " of " + std::to_string(part.fullWidth) + "x" +
+                     std::to_string(part.fullHeight) + " its metadata describes");
+  return part;
+}
+
+MergePlan planMerge(const std::vector<PartInfo>& parts) {
+  if (parts.empty()) throw InputError("relief merge: no parts given");
+  const PartInfo& ref = parts.front();
+  MergePlan plan;
+  plan.width = ref.fullWidth;
+  plan.height = ref.fullHeight;
+  plan.spp = ref.spp;
+  plan.channels = withoutPartChannels(ref.header.channels);
+  for (const auto& [k, v] : ref.header.metadata)
+    if (k.rfind("relief:", 0) == 0 && k != kMetaCrop && k != kMetaSamples && k != kMetaPartial &&
+        k != kMetaMissing)
+      plan.metadata[k] = v;
+
+  for (size_t i = 1; i < parts.size(); ++i) {
+    const PartInfo& p = parts[i];
+    std::error_code ec;
+    for (size_t j = 0; j < i; ++j)
+      if (p.file == parts[j].file || fs::equivalent(p.file, parts[j].file, ec))
+        throw InputError(p.file + ": given twice");
+    if (p.fingerprint != ref.fingerprint) {
+      // Name the setting that differs when the metadata shows it.
+      std::string why;
+      for (const char* key : {kMetaFullWidth, kMetaFullHeight, kMetaSpp, kMetaSeed, kMetaIntegrator,
+                              kMetaRelief, kMetaScene}) {
+        const std::string* a = findMeta(p.header, key);
+        const std::string* b = findMeta(ref.header, key);
+        if (a && b && *a != *b) {
+          why = std::string(key) + " " + *a + " vs " + *b;
+          break;
+        }
+      }
+      if (why.empty())
+        why = std::string(kMetaFingerprint) + " " + p.fingerprint + " vs " + ref.fingerprint +
+              ": another scene file or other render settings";
+      throw InputError(p.file + " and " + ref.file + " are parts of different renders (" + why +
+                       ")");
+    }
+    if (withoutPartChannels(p.header.channels) != plan.channels)
+      throw InputError(p.file + " and " + ref.file + " have different channels");
+  }
+
+  // The crops' edges cut the frame into cells that each part covers wholly or not at all.
+  std::vector<int> xs = {0, plan.width}, ys = {0, plan.height};
+  for (const auto& p : parts) {
+    xs.insert(xs.end(), {p.crop.x0, p.crop.x1});
+    ys.insert(ys.end(), {p.crop.y0, p.crop.y1});
+  }
+  for (auto* v : {&xs, &ys}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  const size_t nx = xs.size() - 1, ny = ys.size() - 1;
+  std::vector<std::vector<size_t>> holders(nx * ny);
+  auto index = [](const std::vector<int>& v, int x) {
+    return size_t(std::lower_bound(v.begin(), v.end(), x) - v.begin());
+  };
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const PixelRect& c = parts[i].crop;
+    for (size_t cy = index(ys, c.y0); cy < index(ys, c.y1); ++cy)
+      for (size_t cx = index(xs, c.x0); cx < index(xs, c.x1); ++cx)
+        holders[cy * nx + cx].push_back(i);
+  }
+  std::vector<std::vector<MissingPiece>> missingRows(ny);
+  for (size_t cy = 0; cy < ny; ++cy)
+    for (size_t cx = 0; cx < nx; ++cx) {
+      std::vector<size_t>& h = holders[cy * nx + cx];
+      std::sort(h.begin(), h.end(), [&](size_t a, size_t b) {
+        return parts[a].samples.begin < parts[b].samples.begin;
+      });
+      const PixelRect cell{xs[cx], ys[cy], xs[cx + 1], ys[cy + 1]};
+      int covered = 0;
+      size_t last = 0;  // the part that reaches furthest so far
+      for (size_t k = 0; k < h.size(); ++k) {
+        const PartInfo& p = parts[h[k]];
+        if (p.samples.begin < covered) {
+          const PartInfo& q = parts[last];
+          const SampleRange both{p.samples.begin, std::min(p.samples.end, q.samples.end)};
+          throw InputError(q.file + " and " + p.file + " overlap: both hold samples " +
+                           formatSampleRange(both) + " of the pixels " +
+                           formatCrop(intersect(p.crop, q.crop)));
+        }
+        if (p.samples.begin > covered)
+          missingRows[cy].push_back({cell, {covered, p.samples.begin}});
+        covered = p.samples.end;
+        last = h[k];
+      }
+      if (covered < plan.spp) missingRows[cy].push_back({cell, {covered, plan.spp}});
+    }
+  plan.missing = coalesce(missingRows);
+  return plan;
+}
+
+Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(size_t)>& load,
+                 bool allowIncomplete) {
+  const MergePlan plan = planMerge(parts);
+  if (!plan.missing.empty() && !allowIncomplete) {
+    std::string list;
+    for (size_t i = 0; i < plan.missing.size() && i < 8; ++i)
+      list += (i ? "; " : "") + plan.missing[i];
+    if (plan.missing.size() > 8)
+      list += "; and " + std::to_string(plan.missing.size() - 8) + " more";
+    throw InputError("the " + std::to_string(parts.size()) +
+                     " parts do not make the whole render (" +
+                     describeFrame(plan.width, plan.height, plan.spp) + "): missing: " + list +
+                     " (--allow-incomplete writes what there is)");
+  }
+  const int w = plan.width, h = plan.height;
+  const size_t nc = plan.channels.size(), npix = size_t(w) * h;
+  Image out;
+  out.width = w;
+  out.height = h;
+  out.channels = plan.channels;
+  out.metadata = plan.metadata;
+  out.pixels.assign(npix * nc, 0.0f);
+  if (!plan.missing.empty()) {
+    out.metadata[kMetaPartial] = "1";
+    std::string list;
+    for (const auto& m : plan.missing) list += (list.empty() ? "" : "; ") + m;
+    out.metadata[kMetaMissing] = list;
+  }
+
+  // How many parts hold each pixel: one = copy its values, more = combine their samples.
+  std::vector<uint16_t> holders(npix, 0);
+  for (const auto& p : parts)
+    for (int y = p.crop.y0; y < p.crop.y1; ++y)
+      for (int x = p.crop.x0; x < p.crop.x1; ++x) {
+        uint16_t& n = holders[size_t(y) * w + x];
+        if (n < 0xffff) ++n;
+      }
+  const bool anyCombined =
+      std::any_of(holders.begin(), holders.end(), [](uint16_t n) { return n > 1; });
+
+  // How each channel combines (see the header).
+  enum Kind { kColour, kVariance, kAlpha, kDepth, kNormal, kWeighted };
+  auto find = [&](const std::string& name) {
+    const auto it = std::find(plan.channels.begin(), plan.channels.end(), name);
+    return it == plan.channels.end() ? -1 : int(it - plan.channels.begin());
+  };
+  const int alpha = find("A");
+  const bool normals = find("N.X") >= 0 && find("N.Y") >= 0 && find("N.Z") >= 0;
+  std::vector<Kind> kind(nc, kWeighted);
+  std::vector<int> partner(nc, -1);  // colour ↔ its variance channel
+  for (size_t c = 0; c < nc; ++c) {
+    const std::string& name = plan.channels[c];
+    if (name.rfind("variance.", 0) == 0 && find(name.substr(9)) >= 0) {
+      kind[c] = kVariance;
+      partner[c] = find(name.substr(9));
+      kind[partner[c]] = kColour;
+      partner[partner[c]] = int(c);
+    }
+  }
+  for (size_t c = 0; c < nc; ++c) {
+    const std::string& name = plan.channels[c];
+    if (kind[c] != kWeighted) continue;
+    if (name == "A") kind[c] = kAlpha;
+    if (name == "Z" && alpha >= 0) kind[c] = kDepth;
+    if (normals && (name == "N.X" || name == "N.Y" || name == "N.Z")) kind[c] = kNormal;
+  }
+
+  // In double, per combined pixel: the sample count, then one slot per channel (a colour's
+  // mean and, in its variance's slot, M2; sums for the rest). As much memory as the film.
+  const size_t stride = nc + 1;
+  std::vector<double> acc(anyCombined ? npix * stride : 0, 0.0);
+
+  // Sample order, so the result does not depend on the order the parts are given in.
+  std::vector<size_t> order(parts.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const PartInfo &p = parts[a], &q = parts[b];
+    return std::tie(p.samples.begin, p.crop.y0, p.crop.x0, p.file) <
+           std::tie(q.samples.begin, q.crop.y0, q.crop.x0, q.file);
+  });
+  for (size_t i : order) {
+    const PartInfo& part = parts[i];
+    const Image img = load(i);
+    if (img.width != part.crop.width() || img.height != part.crop.height() ||
+        img.channels != part.header.channels ||
+        img.pixels.size() != size_t(img.width) * img.height * img.channels.size())
+      throw InputError(part.file + ": changed while merging");
+    std::vector<int> src(nc);
+    for (size_t c = 0; c < nc; ++c) src[c] = img.channelIndex(plan.channels[c]);
+    const int lengthChannel = img.channelIndex(kNormalLengthChannel);
+    const double nb = part.samples.count();
+    const size_t pnc = img.channels.size();
+    for (int y = part.crop.y0; y < part.crop.y1; ++y)
+      for (int x = part.crop.x0; x < part.crop.x1; ++x) {
+        const size_t o = size_t(y) * w + x;
+        const float* in =
+            &img.pixels[(size_t(y - part.crop.y0) * img.width + (x - part.crop.x0)) * pnc];
+        if (holders[o] == 1) {
+          for (size_t c = 0; c < nc; ++c) out.pixels[o * nc + c] = in[src[c]];
+          continue;
+        }
+        if (normals && lengthChannel < 0)
+          throw InputError(part.file + ": no " + std::string(kNormalLengthChannel) +
+                           " channel, which combining its normals with other sample ranges "
+                           "needs (render the part with relief render --samples)");
+        double* a = &acc[o * stride];
+        const double na = a[0];
+        const double coverage = alpha >= 0 ? in[src[alpha]] : 1.0;
+        for (size_t c = 0; c < nc; ++c) {
+          const double v = in[src[c]];
+          switch (kind[c]) {
+            case kColour: {
+              const int var = partner[c];
+              const SampleStats s =
+                  combine({na, a[1 + c], a[1 + var]}, statsFromMeanVariance(nb, v, in[src[var]]));
+              a[1 + c] = s.mean;
+              a[1 + var] = s.m2;
+              break;
+            }
+            case kVariance:
+              break;  // with its colour
+            case kDepth:
+              a[1 + c] += nb * coverage * v;
+              break;
+            case kNormal:
+              a[1 + c] += nb * in[lengthChannel] * v;
+              break;
+            case kAlpha:
+            case kWeighted:
+              a[1 + c] += nb * v;
+              break;
+          }
+        }
+        a[0] = na + nb;
+      }
+  }
+
+  if (anyCombined)
+    for (size_t o = 0; o < npix; ++o) {
+      if (holders[o] < 2) continue;
+      const double* a = &acc[o * stride];
+      float* px = &out.pixels[o * nc];
+      const double n = a[0], inv = 1.0 / n;
+      double nl = 0;
+      for (size_t c = 0; c < nc; ++c)
+        if (kind[c] == kNormal) nl += a[1 + c] * a[1 + c];
+      nl = nl > 0 ? 1.0 / std::sqrt(nl) : 0.0;
+      for (size_t c = 0; c < nc; ++c) {
+        switch (kind[c]) {
+          case kColour:
+            px[c] = float(a[1 + c]);
+            break;
+          case kVariance:
+            px[c] = float(varianceOfMean({n, 0, a[1 + c]}));
+            break;
+          case kDepth:
+            px[c] = a[1 + alpha] > 0 ? float(a[1 + c] / a[1 + alpha]) : 0.0f;
+            break;
+          case kNormal:
+            px[c] = float(a[1 + c] * nl);
+            break;
+          case kAlpha:
+          case kWeighted:
+            px[c] = float(a[1 + c] * inv);
+            break;
+        }
+      }
+    }
+  return out;
+}
+
+}  // namespace relief
