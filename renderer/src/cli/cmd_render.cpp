@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "core/error.h"
 #include "render/image_io.h"
+#include "render/partial_image.h"
 #include "render/renderer.h"
 
 namespace relief::cli {
@@ -22,7 +23,7 @@ extern "C" void onSignal(int) {
 
 struct RenderCommand {
   SceneOptions scene;
-  std::string output, statsPath;
+  std::string output, statsPath, crop, samples;
   bool half = false;
 };
 
@@ -43,26 +44,53 @@ int runRender(const RenderCommand& cmd) {
     if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
       throw InputError(cmd.output + ": unknown output format '" + ext +
                        "' (use .exr, .png or .jpg)");
+    if ((!cmd.crop.empty() || !cmd.samples.empty()) && ext != ".exr")
+      throw InputError(cmd.output + ": --crop and --samples write a part for relief merge, " +
+                       "which must be .exr (all channels and the metadata to merge)");
+    if ((!cmd.crop.empty() || !cmd.samples.empty()) && cmd.half)
+      throw InputError(
+          "--half: parts for relief merge are written in float, so they merge "
+          "into exactly the pixels of a whole render");
   }
+  // Parts are checked against the scene's size and spp once it is loaded.
+  PixelRect crop;
+  SampleRange samples;
+  if (!cmd.crop.empty() && !parseCrop(cmd.crop, &crop))
+    throw InputError("--crop: expected X0,Y0,X1,Y1 (pixels x in [X0,X1), y in [Y0,Y1)), got '" +
+                     cmd.crop + "'");
+  if (!cmd.samples.empty() && !parseSampleRange(cmd.samples, &samples))
+    throw InputError("--samples: expected A:B (sample indices A..B-1), got '" + cmd.samples + "'");
   // From here on Ctrl-C/SIGTERM ask for a clean stop: the tiles done so far are written.
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   Scene scene = cmd.scene.load();
+  const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
+  const bool part = !cmd.crop.empty() || !cmd.samples.empty();
+  if (cmd.crop.empty()) crop = {0, 0, width, height};
+  if (cmd.samples.empty()) samples = {0, spp};
+  if (!PixelRect{0, 0, width, height}.contains(crop) || crop.empty())
+    throw InputError("--crop " + cmd.crop + ": not inside the " + std::to_string(width) + "x" +
+                     std::to_string(height) +
+                     " image (need 0 <= X0 < X1 <= " + std::to_string(width) +
+                     " and 0 <= Y0 < Y1 <= " + std::to_string(height) + ")");
+  if (samples.begin >= samples.end || samples.end > spp)
+    throw InputError("--samples " + cmd.samples + ": need 0 <= A < B <= " + std::to_string(spp) +
+                     " (the scene's spp; a part holds sample indices A..B-1 of each pixel)");
   RenderOptions options;
   options.threads = cmd.scene.threads;
   options.quiet = cmd.scene.quiet;
   options.cancel = &gCancel;
+  options.crop = crop;
+  options.sampleBegin = samples.begin;
+  options.sampleEnd = samples.end;
   Renderer renderer(scene, options);
   RenderStats stats;
   Image image = renderer.render(&stats);
   const size_t sceneBytes = renderer.sceneBytes();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  image.metadata["relief:scene"] = scene.path;
-  image.metadata["relief:spp"] = std::to_string(scene.render.spp);
-  image.metadata["relief:seed"] = std::to_string(scene.render.seed);
-  image.metadata["relief:integrator"] = scene.render.integrator;
-  image.metadata["relief:relief"] = reliefMethodName(scene.render.relief);
+  setRenderMetadata(image, scene);
+  if (part) setPartMetadata(image, crop, samples);
   WriteOptions wo;
   wo.halfFloat = cmd.half;
   writeImage(image, cmd.output, wo);
@@ -88,7 +116,7 @@ int runRender(const RenderCommand& cmd) {
     j["dicing_s"] = stats.dicing.seconds;
     j["dicing_rate"] = stats.dicing.rateUsed > 0 ? stats.dicing.rateUsed : scene.render.dicingRate;
     j["peak_memory_bytes"] = peakMemoryBytes();  // the process's peak RSS
-    j["scene_bytes"] = sceneBytes;                // meshes + Embree BVH and buffers
+    j["scene_bytes"] = sceneBytes;               // meshes + Embree BVH and buffers
     j["spp"] = scene.render.spp;
     j["integrator"] = scene.render.integrator;
     j["relief"] = reliefMethodName(scene.render.relief);
@@ -106,7 +134,11 @@ int runRender(const RenderCommand& cmd) {
                  cmd.output.c_str());
     return 130;
   }
-  if (!cmd.scene.quiet)
+  if (!cmd.scene.quiet && part)
+    std::fprintf(stderr, "relief: wrote %s (crop %s of %dx%d, samples %s of %d spp, %.2f s)\n",
+                 cmd.output.c_str(), formatCrop(crop).c_str(), width, height,
+                 formatSampleRange(samples).c_str(), spp, stats.renderSeconds);
+  else if (!cmd.scene.quiet)
     std::fprintf(stderr, "relief: wrote %s (%dx%d, %d spp, %.2f s)\n", cmd.output.c_str(),
                  scene.render.width, scene.render.height, scene.render.spp, stats.renderSeconds);
   return 0;
@@ -123,6 +155,12 @@ Command addRender(CLI::App& app) {
       ->required();
   sub->add_option("--stats", cmd->statsPath, "write timing and ray statistics as JSON");
   sub->add_flag("--half", cmd->half, "EXR: half-float channels");
+  sub->add_option("--crop", cmd->crop,
+                  "X0,Y0,X1,Y1: render only pixels x in [X0,X1), y in [Y0,Y1) (a part for "
+                  "relief merge; .exr only)");
+  sub->add_option("--samples", cmd->samples,
+                  "A:B: render only sample indices A..B-1 of each pixel, 0 <= A < B <= spp (a "
+                  "part for relief merge; .exr only)");
   return [cmd] { return runRender(*cmd); };
 }
 

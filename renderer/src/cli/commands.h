@@ -18,6 +18,7 @@ Command addPlugins(CLI::App& app);
 Command addCompare(CLI::App& app);
 Command addStudy(CLI::App& app);
 Command addRegress(CLI::App& app);
+Command addMerge(CLI::App& app);
 
 // Options that every rendering subcommand shares (render, bench, and later compare/study).
 struct SceneOptions {

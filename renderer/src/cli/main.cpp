@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   add(relief::cli::addNormalmap);
   add(relief::cli::addPlugins);
   add(relief::cli::addRegress);
+  add(relief::cli::addMerge);
   // Name an unknown subcommand plainly (CLI11 would only say one is required).
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
