@@ -40,8 +40,8 @@ int runMerge(const MergeCommand& cmd) {
     std::fprintf(stderr, "relief: warning: %s is incomplete (marked relief:partial): missing: %s\n",
                  cmd.output.c_str(), missing->second.c_str());
   if (!cmd.quiet)
-    std::fprintf(stderr, "relief: wrote %s (%dx%d, from %zu parts)\n", cmd.output.c_str(),
-                 merged.width, merged.height, parts.size());
+    std::fprintf(stderr, "relief: wrote %s (%dx%d, from %zu part%s)\n", cmd.output.c_str(),
+                 merged.width, merged.height, parts.size(), parts.size() == 1 ? "" : "s");
   return 0;
 }
 
