@@ -3,6 +3,7 @@
 // set by CTest). Each result must equal the one-machine run's.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <set>
@@ -138,6 +139,31 @@ TEST(Slurm, QuickRegressionSuiteGivesTheLocalVerdicts) {
   EXPECT_GE(want.size(), 18u);
   EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "junit.xml"));
   EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "report.html"));
+}
+
+TEST(Slurm, TiledRenderMergedFromAJobArrayIsBitIdentical) {
+  ASSERT_TRUE(slurmAvailable());
+  TempDir dir("relief-slurm-render");
+  const std::vector<std::string> scene = {
+      "render", sourcePath("scenes/default.json"), "--res", "64x45", "--spp", "4"};
+  std::vector<std::string> local = scene, slurm = scene;
+  local.insert(local.end(), {"-o", (dir / "local.exr").string(), "--quiet"});
+  slurm.insert(slurm.end(),
+               {"-o", (dir / "tiled.exr").string(), "--slurm", "--tiles", "4", "--wait"});
+  ProcessResult a = runRelief(local, 120);
+  ASSERT_TRUE(a.exited && a.exitCode == 0) << a.describe();
+  ProcessResult b = runRelief(slurm, 300);
+  ASSERT_TRUE(b.exited && b.exitCode == 0) << b.describe();
+  EXPECT_NE(b.out.find("submitted 4 of 4 shards"), std::string::npos) << b.out;
+  const Image whole = readImage((dir / "local.exr").string());
+  const Image merged = readImage((dir / "tiled.exr").string());
+  ASSERT_EQ(merged.width, 64);
+  ASSERT_EQ(merged.height, 45);  // 45 rows: bands of 11 and 12, off the 16-pixel tile grid
+  ASSERT_EQ(merged.channels, whole.channels);
+  ASSERT_EQ(merged.pixels.size(), whole.pixels.size());
+  EXPECT_EQ(
+      std::memcmp(merged.pixels.data(), whole.pixels.data(), whole.pixels.size() * sizeof(float)),
+      0);
 }
 
 }  // namespace

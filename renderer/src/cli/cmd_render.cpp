@@ -1,4 +1,6 @@
 // `relief render SCENE -o OUT`: one image, with AOVs in EXR, and optional --stats JSON.
+#include <unistd.h>
+
 #include <chrono>
 #include <csignal>
 #include <filesystem>
@@ -6,8 +8,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
+#include "cli/shards.h"
 #include "core/error.h"
 #include "render/image_io.h"
+#include "render/partial_image.h"
 #include "render/renderer.h"
 
 namespace relief::cli {
@@ -22,9 +26,14 @@ extern "C" void onSignal(int) {
 
 struct RenderCommand {
   SceneOptions scene;
-  std::string output, statsPath;
+  std::string output, statsPath, crop, samples;
+  std::string tile;  // "I/N": band I of N equal bands of rows (a crop a scheduler can index)
   bool half = false;
+  SlurmOptions slurm;
+  int tiles = 4;
 };
+
+int submitRender(const RenderCommand& cmd);
 
 void writeJson(const std::string& path, const nlohmann::json& j) {
   writeAtomically(path, [&](const std::string& tmp) {
@@ -34,7 +43,15 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
   });
 }
 
-int runRender(const RenderCommand& cmd) {
+int runRender(const RenderCommand& cmdIn) {
+  if (cmdIn.slurm.enabled) return submitRender(cmdIn);
+  RenderCommand cmd = cmdIn;
+  Shard tile;
+  if (!cmd.tile.empty()) {
+    if (!cmd.crop.empty()) throw InputError("--tile and --crop exclude each other");
+    tile = parseShard(cmd.tile, "--tile");
+    cmd.crop = "tile";  // resolved once the scene's height is known
+  }
   const auto wallStart = std::chrono::steady_clock::now();
   // Check the output before spending minutes rendering.
   {
@@ -43,26 +60,61 @@ int runRender(const RenderCommand& cmd) {
     if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
       throw InputError(cmd.output + ": unknown output format '" + ext +
                        "' (use .exr, .png or .jpg)");
+    if ((!cmd.crop.empty() || !cmd.samples.empty()) && ext != ".exr")
+      throw InputError(cmd.output + ": --crop and --samples write a part for relief merge, " +
+                       "which must be .exr (all channels and the metadata to merge)");
+    if ((!cmd.crop.empty() || !cmd.samples.empty()) && cmd.half)
+      throw InputError(
+          "--half: parts for relief merge are written in float, so they merge "
+          "into exactly the pixels of a whole render");
   }
+  // Parts are checked against the scene's size and spp once it is loaded.
+  PixelRect crop;
+  SampleRange samples;
+  if (!cmd.crop.empty() && cmd.tile.empty() && !parseCrop(cmd.crop, &crop))
+    throw InputError("--crop: expected X0,Y0,X1,Y1 (pixels x in [X0,X1), y in [Y0,Y1)), got '" +
+                     cmd.crop + "'");
+  if (!cmd.samples.empty() && !parseSampleRange(cmd.samples, &samples))
+    throw InputError("--samples: expected A:B (sample indices A..B-1), got '" + cmd.samples + "'");
   // From here on Ctrl-C/SIGTERM ask for a clean stop: the tiles done so far are written.
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   Scene scene = cmd.scene.load();
+  const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
+  const bool part = !cmd.crop.empty() || !cmd.samples.empty();
+  if (cmd.crop.empty()) crop = {0, 0, width, height};
+  if (!cmd.tile.empty()) {
+    if (tile.count > height)
+      throw InputError("--tile " + cmd.tile + ": more bands than the image's " +
+                       std::to_string(height) + " rows");
+    crop = {0, int(int64_t(height) * tile.index / tile.count), width,
+            int(int64_t(height) * (tile.index + 1) / tile.count)};
+    cmd.crop = formatCrop(crop);
+  }
+  if (cmd.samples.empty()) samples = {0, spp};
+  if (!PixelRect{0, 0, width, height}.contains(crop) || crop.empty())
+    throw InputError("--crop " + cmd.crop + ": not inside the " + std::to_string(width) + "x" +
+                     std::to_string(height) +
+                     " image (need 0 <= X0 < X1 <= " + std::to_string(width) +
+                     " and 0 <= Y0 < Y1 <= " + std::to_string(height) + ")");
+  if (samples.begin >= samples.end || samples.end > spp)
+    throw InputError("--samples " + cmd.samples + ": need 0 <= A < B <= " + std::to_string(spp) +
+                     " (the scene's spp; a part holds sample indices A..B-1 of each pixel)");
   RenderOptions options;
   options.threads = cmd.scene.threads;
   options.quiet = cmd.scene.quiet;
   options.cancel = &gCancel;
+  options.crop = crop;
+  options.sampleBegin = samples.begin;
+  options.sampleEnd = samples.end;
   Renderer renderer(scene, options);
   RenderStats stats;
   Image image = renderer.render(&stats);
   const size_t sceneBytes = renderer.sceneBytes();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  image.metadata["relief:scene"] = scene.path;
-  image.metadata["relief:spp"] = std::to_string(scene.render.spp);
-  image.metadata["relief:seed"] = std::to_string(scene.render.seed);
-  image.metadata["relief:integrator"] = scene.render.integrator;
-  image.metadata["relief:relief"] = reliefMethodName(scene.render.relief);
+  setRenderMetadata(image, scene);
+  if (part) setPartMetadata(image, crop, samples);
   WriteOptions wo;
   wo.halfFloat = cmd.half;
   writeImage(image, cmd.output, wo);
@@ -88,7 +140,7 @@ int runRender(const RenderCommand& cmd) {
     j["dicing_s"] = stats.dicing.seconds;
     j["dicing_rate"] = stats.dicing.rateUsed > 0 ? stats.dicing.rateUsed : scene.render.dicingRate;
     j["peak_memory_bytes"] = peakMemoryBytes();  // the process's peak RSS
-    j["scene_bytes"] = sceneBytes;                // meshes + Embree BVH and buffers
+    j["scene_bytes"] = sceneBytes;               // meshes + Embree BVH and buffers
     j["spp"] = scene.render.spp;
     j["integrator"] = scene.render.integrator;
     j["relief"] = reliefMethodName(scene.render.relief);
@@ -106,10 +158,61 @@ int runRender(const RenderCommand& cmd) {
                  cmd.output.c_str());
     return 130;
   }
-  if (!cmd.scene.quiet)
+  if (!cmd.scene.quiet && part)
+    std::fprintf(stderr, "relief: wrote %s (crop %s of %dx%d, samples %s of %d spp, %.2f s)\n",
+                 cmd.output.c_str(), formatCrop(crop).c_str(), width, height,
+                 formatSampleRange(samples).c_str(), spp, stats.renderSeconds);
+  else if (!cmd.scene.quiet)
     std::fprintf(stderr, "relief: wrote %s (%dx%d, %d spp, %.2f s)\n", cmd.output.c_str(),
                  scene.render.width, scene.render.height, scene.render.spp, stats.renderSeconds);
   return 0;
+}
+
+// `--slurm --tiles N`: a job array rendering the N bands as parts into OUT.parts/, and a merge
+// job writing OUT from them. Bands already rendered are not submitted again.
+int submitRender(const RenderCommand& cmd) {
+  if (cmd.tiles < 1) throw InputError("--tiles must be at least 1");
+  if (!cmd.crop.empty() || !cmd.samples.empty() || !cmd.tile.empty())
+    throw InputError("--slurm splits the image itself: no --crop, --samples or --tile");
+  const Scene scene = cmd.scene.load();  // bad input fails here, not on a node
+  if (cmd.tiles > scene.render.height)
+    throw InputError("--tiles " + std::to_string(cmd.tiles) + ": more bands than the image's " +
+                     std::to_string(scene.render.height) + " rows");
+  std::string ext = std::filesystem::path(cmd.output).extension().string();
+  for (auto& c : ext) c = char(std::tolower(c));
+  if (ext != ".exr")
+    throw InputError(cmd.output + ": a render merged from tiles is written as .exr");
+  const std::string out = std::filesystem::absolute(cmd.output).lexically_normal().string();
+  const std::string parts = out + ".parts";
+  checkWritableFolder(parts);
+  SlurmJob job;
+  job.name = "relief-render";
+  job.dir = parts;
+  job.count = cmd.tiles;
+  job.shardCommand = {selfExecutable(), "render"};
+  const std::vector<std::string> sceneArgs = cmd.scene.toArgs();
+  job.shardCommand.insert(job.shardCommand.end(), sceneArgs.begin(), sceneArgs.end());
+  job.shardCommand.insert(job.shardCommand.end(), {"-o", parts + "/part-{I}.exr", "--tile",
+                                                   "{I}/" + std::to_string(cmd.tiles), "--quiet"});
+  job.mergeCommand = {selfExecutable(), "merge"};
+  std::error_code ec;
+  for (int i = 0; i < cmd.tiles; ++i) {
+    const std::string part = parts + "/part-" + std::to_string(i) + ".exr";
+    job.mergeCommand.push_back(part);
+    if (!std::filesystem::exists(part, ec)) job.indices.push_back(i);
+  }
+  job.mergeCommand.insert(job.mergeCommand.end(), {"-o", out});
+  if (job.indices.empty()) {
+    // Every band is there (an earlier submission whose merge failed): merge here.
+    std::printf("relief: all %d tiles are rendered; merging here\n", cmd.tiles);
+    std::fflush(stdout);
+    std::vector<char*> argv;
+    for (auto& a : job.mergeCommand) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    throw InputError(job.mergeCommand[0] + ": cannot run the merge");
+  }
+  return submitToSlurm(job, cmd.slurm);
 }
 
 }  // namespace
@@ -123,7 +226,23 @@ Command addRender(CLI::App& app) {
       ->required();
   sub->add_option("--stats", cmd->statsPath, "write timing and ray statistics as JSON");
   sub->add_flag("--half", cmd->half, "EXR: half-float channels");
-  return [cmd] { return runRender(*cmd); };
+  sub->add_option("--crop", cmd->crop,
+                  "X0,Y0,X1,Y1: render only pixels x in [X0,X1), y in [Y0,Y1) (a part for "
+                  "relief merge; .exr only)");
+  sub->add_option("--samples", cmd->samples,
+                  "A:B: render only sample indices A..B-1 of each pixel, 0 <= A < B <= spp (a "
+                  "part for relief merge; .exr only)");
+  sub->add_option("--tile", cmd->tile,
+                  "I/N: render only band I of N equal bands of rows (a part, like --crop)");
+  sub->add_flag("--slurm", cmd->slurm.enabled,
+                "render as a Slurm job array of --tiles bands plus a merge job");
+  sub->add_option("--tiles", cmd->tiles, "--slurm: number of bands (default 4)");
+  sub->add_option("--slurm-opts", cmd->slurm.extra, "--slurm: extra sbatch options");
+  sub->add_flag("--wait", cmd->slurm.wait, "--slurm: block until merged; exit with its status");
+  return [cmd] {
+    cmd->slurm.quiet = cmd->scene.quiet;
+    return runRender(*cmd);
+  };
 }
 
 }  // namespace relief::cli

@@ -19,6 +19,7 @@ Command addCompare(CLI::App& app);
 Command addStudy(CLI::App& app);
 Command addRegress(CLI::App& app);
 Command addBake(CLI::App& app);
+Command addMerge(CLI::App& app);
 
 // Options that every rendering subcommand shares (render, bench, and later compare/study).
 struct SceneOptions {
@@ -37,6 +38,8 @@ struct SceneOptions {
   void add(CLI::App& cmd, bool sceneRequired);
   SceneOverrides overrides() const;  // throws InputError for a malformed --res
   Scene load() const;
+  // The options as command-line arguments again (the scene first), for batch jobs.
+  std::vector<std::string> toArgs() const;
 };
 
 // Peak resident memory of this process so far, in bytes.

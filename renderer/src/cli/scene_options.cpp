@@ -1,5 +1,7 @@
 #include <sys/resource.h>
 
+#include <filesystem>
+
 #include "cli/commands.h"
 #include "core/error.h"
 
@@ -53,6 +55,29 @@ SceneOverrides SceneOptions::overrides() const {
 
 Scene SceneOptions::load() const {
   return loadScene(scene.empty() ? defaultScenePath() : scene, overrides());
+}
+
+std::vector<std::string> SceneOptions::toArgs() const {
+  std::vector<std::string> args;
+  if (!scene.empty()) args.push_back(std::filesystem::absolute(scene).string());
+  auto add = [&](const char* flag, const std::string& value) {
+    args.push_back(flag);
+    args.push_back(value);
+  };
+  if (sppGiven()) add("--spp", std::to_string(spp));
+  if (threads) add("--threads", std::to_string(threads));
+  if (seedOption && seedOption->count()) add("--seed", std::to_string(seed));
+  if (!integrator.empty()) add("--integrator", integrator);
+  if (!res.empty()) add("--res", res);
+  if (depthOption && depthOption->count()) add("--max-depth", std::to_string(maxDepth));
+  if (!relief.empty()) add("--relief", relief);
+  if (dicingOption && dicingOption->count()) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", dicingRate);
+    add("--dicing-rate", buf);
+  }
+  for (const auto& dir : searchPaths) add("--search-path", std::filesystem::absolute(dir).string());
+  return args;
 }
 
 size_t peakMemoryBytes() {
