@@ -139,5 +139,75 @@ TEST_F(CompareCli, SceneWithoutReliefExitsTwoWithAMessage) {
   EXPECT_FALSE(fs::exists(out / "compare.json"));
 }
 
+// A scene with "compare" variants renders one image per variant, scored against the one it
+// names; the reference scores zero against itself and a smooth ball differs from a bumpy one.
+// A texture is found through --search-path. Malformed blocks exit 2 naming the problem.
+TEST_F(CompareCli, VariantsAreRenderedAndScoredAgainstTheirReference) {
+  json scene = ballScene(false);
+  json objects = scene["objects"];
+  json ball = objects.back();
+  objects.erase(objects.size() - 1);
+  scene["objects"] = objects;  // the floor: shared by every variant
+  // The bumpy ball takes its colour from a texture that only the search path finds.
+  fs::create_directories(dir_ / "maps");
+  Image tex;
+  tex.width = tex.height = 4;
+  tex.channels = {"R", "G", "B"};
+  tex.pixels.assign(4 * 4 * 3, 0.4f);
+  writeImage(tex, (dir_ / "maps" / "albedo.exr").string());
+  scene["materials"]["bumpy"] = {
+      {"type", "diffuse"},
+      {"color", {{"texture", "albedo.exr"}}},
+      {"relief",
+       {{"height", {{"type", "bumps"}, {"frequency", 6}, {"radius", 0.4}}}, {"scale", 0.08}}}};
+  scene["render"]["relief"] = "bump";
+  json smoothBall = ball, bumpyBall = ball;
+  bumpyBall["material"] = "bumpy";
+  scene["compare"] = {{"reference", "bumpy"},
+                      {"variants",
+                       {{{"name", "smooth ball"}, {"objects", {smoothBall}}},
+                        {{"name", "bumpy"}, {"objects", {bumpyBall}}}}}};
+  const std::string file = writeSceneFile(dir_ / "variants.json", scene);
+  const fs::path out = dir_ / "out";
+  ProcessResult r = compare(file, out.string());
+  EXPECT_EQ(r.exitCode, 2) << "albedo.exr is only on the search path: " << r.describe();
+  EXPECT_NE(r.err.find("albedo.exr"), std::string::npos) << r.err;
+  r = compare(file, out.string(), {"--search-path", (dir_ / "maps").string()});
+  ASSERT_EQ(r.exitCode, 0) << r.describe();
+  const json j = json::parse(readFileBytes(out / "compare.json"));
+  EXPECT_EQ(j["reference"], "bumpy");
+  EXPECT_EQ(j["variants"]["bumpy"]["rmse"], 0.0);
+  EXPECT_GT(j["variants"]["smooth ball"]["rmse"].get<double>(), 0.0);
+  for (const char* f : {"smooth-ball.exr", "smooth-ball.png", "bumpy.exr", "compare.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+
+  r = compare(file, out.string(), {"--methods", "none,bump"});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
+  EXPECT_NE(r.err.find("--methods"), std::string::npos) << r.err;
+  const json bad[] = {json{{"reference", "nobody"}, {"variants", scene["compare"]["variants"]}},
+                      json{{"reference", "bumpy"}, {"variants", json::array()}},
+                      json{{"reference", "bumpy"},
+                           {"variants",
+                            {{{"name", "bumpy"}, {"objects", {bumpyBall}}},
+                             {{"name", "bumpy"}, {"objects", {smoothBall}}}}}}};
+  const char* const why[] = {"names no variant", "non-empty \"variants\"", "two variants"};
+  for (int i = 0; i < 3; ++i) {
+    json broken = scene;
+    broken["compare"] = bad[i];
+    const std::string path = writeSceneFile(dir_ / "broken.json", broken);
+    r = compare(path, (dir_ / "broken-out").string());
+    EXPECT_EQ(r.exitCode, 2) << r.describe();
+    EXPECT_NE(r.err.find(why[i]), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("broken.json"), std::string::npos) << r.err;
+  }
+  // `relief render` of a scene whose objects live in its variants says where they are.
+  json onlyVariants = scene;
+  onlyVariants.erase("objects");
+  const std::string path = writeSceneFile(dir_ / "only.json", onlyVariants);
+  r = runRelief({"render", path, "-o", (dir_ / "x.png").string(), "--quiet"});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
+  EXPECT_NE(r.err.find("relief compare"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace relief::test

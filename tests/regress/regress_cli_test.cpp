@@ -251,5 +251,46 @@ TEST_F(RegressCli, SlowCaseIsFlaggedNotFailed) {
   EXPECT_NE(readFileBytes(out() / "junit.xml").find("performance regression"), std::string::npos);
 }
 
+// --shard I/N then --merge: the same verdicts, report and exit status as one run; a failing
+// case fails the merge (exit 1) while its shard exits 0, so a dependent merge job still runs.
+TEST_F(RegressCli, ShardsMergeIntoTheVerdictsOfOneRun) {
+  json suite = tinySuite();
+  writeSuite(suite);
+  ASSERT_EQ(update().exitCode, 0);
+  // Make ball-whitted fail: its scene changes after the references were made.
+  suite["cases"][1]["patch"] = {{"materials", {{"ball", {{"color", {0.2, 0.3, 0.7}}}}}}};
+  writeSuite(suite);
+  const ProcessResult whole = run();
+  ASSERT_EQ(whole.exitCode, 1) << whole.describe();
+  const fs::path sharded = dir_ / "sharded";
+  for (const char* shard : {"0/2", "1/2"}) {
+    const ProcessResult r = runRelief(
+        {"regress", suitePath(), "-o", sharded.string(), "--shard", shard, "--quiet"}, 120);
+    EXPECT_EQ(r.exitCode, 0) << shard << ": " << r.describe();
+  }
+  const ProcessResult merged = runRelief({"regress", "--merge", sharded.string()});
+  EXPECT_EQ(merged.exitCode, 1) << merged.describe();
+  EXPECT_NE(merged.out.find("2 cases, 1 passed, 1 failed"), std::string::npos) << merged.out;
+  const json a = json::parse(readFileBytes(out() / "results.json"));
+  const json b = json::parse(readFileBytes(sharded / "results.json"));
+  ASSERT_EQ(a["results"].size(), b["results"].size());
+  for (size_t i = 0; i < a["results"].size(); ++i) {
+    EXPECT_EQ(b["results"][i]["name"], a["results"][i]["name"]);
+    EXPECT_EQ(b["results"][i]["passed"], a["results"][i]["passed"]);
+    EXPECT_EQ(b["results"][i]["checks"], a["results"][i]["checks"]);
+    EXPECT_EQ(b["results"][i]["figures"], a["results"][i]["figures"]);
+  }
+  const std::string junit = readFileBytes(sharded / "junit.xml");
+  EXPECT_EQ(countOf(junit, "<testcase"), 2u);
+  EXPECT_EQ(countOf(junit, "<failure"), 1u);
+  EXPECT_TRUE(fs::exists(sharded / "report.html"));
+
+  // A merge with a shard missing names it.
+  fs::remove(sharded / "shards" / "done-1-of-2");
+  const ProcessResult missing = runRelief({"regress", "--merge", sharded.string()});
+  EXPECT_EQ(missing.exitCode, 2) << missing.describe();
+  EXPECT_NE(missing.err.find("shards not finished: 1 of 2"), std::string::npos) << missing.err;
+}
+
 }  // namespace
 }  // namespace relief::test

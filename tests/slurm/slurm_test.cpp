@@ -17,46 +17,13 @@ namespace {
 
 using Rows = std::map<std::string, std::map<std::string, std::string>>;
 
-// results.csv by key, without the columns that measure time or memory (they differ run to run).
 Rows deterministicRows(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
-  std::vector<std::string> header;
-  Rows rows;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!l.empty() && l.back() == ',') cells.push_back("");
-    return cells;
-  };
-  const std::set<std::string> timing = {"render_s",
-                                        "total_s",
-                                        "rays_per_s",
-                                        "dicing_s",
-                                        "bvh_s",
-                                        "peak_memory_bytes",
-                                        "process_peak_rss_bytes"};
-  while (std::getline(in, line)) {
-    const auto cells = split(line);
-    if (header.empty()) {
-      header = cells;
-      continue;
-    }
-    auto& row = rows[cells[0]];
-    for (size_t i = 0; i < cells.size() && i < header.size(); ++i)
-      if (!timing.count(header[i])) row[header[i]] = cells[i];
-  }
-  return rows;
+  return rowsByKey(readCsv(csv), studyTimingColumns());
 }
 
 std::vector<std::string> keysInOrder(const std::filesystem::path& csv) {
-  std::ifstream in(csv);
-  std::string line;
   std::vector<std::string> keys;
-  std::getline(in, line);
-  while (std::getline(in, line)) keys.push_back(line.substr(0, line.find(',')));
+  for (const auto& row : readCsv(csv).rows) keys.push_back(row.at("key"));
   return keys;
 }
 

@@ -25,38 +25,7 @@ json ballScene() {
   return bumpyBallScene(64, 48, 2, "path", 0.06);
 }
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::map<std::string, std::string>> rows;
-  bool wellFormed = true;  // every line complete, every row as wide as the header
-};
-
-Csv readCsv(const fs::path& file) {
-  Csv csv;
-  const std::string text = readFileBytes(file);
-  if (text.empty() || text.back() != '\n') csv.wellFormed = false;
-  std::stringstream ss(text);
-  std::string line;
-  while (std::getline(ss, line)) {
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    std::string cell;
-    while (std::getline(ls, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.push_back("");
-    if (csv.header.empty()) {
-      csv.header = cells;
-      continue;
-    }
-    if (cells.size() != csv.header.size()) {
-      csv.wellFormed = false;
-      continue;
-    }
-    std::map<std::string, std::string> row;
-    for (size_t i = 0; i < cells.size(); ++i) row[csv.header[i]] = cells[i];
-    csv.rows.push_back(row);
-  }
-  return csv;
-}
+using Csv = CsvTable;
 
 class StudyCli : public ::testing::Test {
  protected:
@@ -246,6 +215,46 @@ TEST_F(StudyCli, BadStudyExitsTwoNamingTheFile) {
   EXPECT_NE(r.err.find("bad.json"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("wobble"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "out" / "results.csv"));
+}
+
+// --shard I/N then --merge: the rows of a one-machine run, in its order; a merge before every
+// shard is done names the missing one; a bad --shard is refused.
+TEST_F(StudyCli, ShardsMergeIntoTheOneMachineRows) {
+  const std::string study = writeStudy("tiny.json", kTinyAxes);
+  const fs::path local = dir_ / "local", sharded = dir_ / "sharded";
+  ProcessResult r =
+      runRelief({"study", study, "-o", local.string(), "--quiet", "--no-charts"}, 180);
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  r = runRelief({"study", study, "-o", sharded.string(), "--quiet", "--shard", "1/3"}, 180);
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  EXPECT_FALSE(fs::exists(sharded / "results.csv")) << "a shard writes only its own rows";
+  r = runRelief({"study", "--merge", sharded.string(), "--no-charts"});
+  EXPECT_TRUE(r.exited && r.exitCode == 2) << r.describe();
+  EXPECT_NE(r.err.find("shards not finished: 0, 2 of 3"), std::string::npos) << r.err;
+  for (const char* shard : {"0/3", "2/3"}) {
+    r = runRelief({"study", study, "-o", sharded.string(), "--quiet", "--shard", shard}, 180);
+    ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  }
+  // Shard 1 again: everything is done, nothing renders.
+  r = runRelief({"study", study, "-o", sharded.string(), "--shard", "1/3"}, 60);
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  EXPECT_NE(r.err.find("0 to render"), std::string::npos) << r.err;
+  r = runRelief({"study", "--merge", sharded.string(), "--no-charts", "--quiet"});
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  const Csv want = readCsv(local / "results.csv"), got = readCsv(sharded / "results.csv");
+  ASSERT_TRUE(got.wellFormed);
+  EXPECT_EQ(got.header, want.header);
+  ASSERT_EQ(got.rows.size(), 4u);
+  EXPECT_EQ(rowsByKey(got, studyTimingColumns()), rowsByKey(want, studyTimingColumns()));
+  for (size_t i = 0; i < want.rows.size(); ++i)
+    EXPECT_EQ(got.rows[i].at("key"), want.rows[i].at("key")) << "row " << i;
+  EXPECT_TRUE(fs::exists(sharded / "results.json"));
+
+  for (const char* bad : {"3/3", "x", "1/0", "-1/2"}) {
+    r = runRelief({"study", study, "-o", (dir_ / "bad").string(), "--shard", bad});
+    EXPECT_TRUE(r.exited && r.exitCode == 2) << bad << ": " << r.describe();
+    EXPECT_NE(r.err.find("--shard"), std::string::npos) << r.err;
+  }
 }
 
 }  // namespace

@@ -71,6 +71,56 @@ std::string writeSceneFile(const fs::path& file, const nlohmann::json& scene) {
   return file.string();
 }
 
+CsvTable readCsv(const std::filesystem::path& file) {
+  CsvTable csv;
+  const std::string text = readFileBytes(file);
+  if (text.empty() || text.back() != '\n') csv.wellFormed = false;
+  std::stringstream ss(text);
+  std::string line;
+  while (std::getline(ss, line)) {
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.push_back("");
+    if (csv.header.empty()) {
+      csv.header = cells;
+      continue;
+    }
+    if (cells.size() != csv.header.size()) {
+      csv.wellFormed = false;
+      continue;
+    }
+    std::map<std::string, std::string> row;
+    for (size_t i = 0; i < cells.size(); ++i) row[csv.header[i]] = cells[i];
+    csv.rows.push_back(row);
+  }
+  return csv;
+}
+
+std::map<std::string, std::map<std::string, std::string>> rowsByKey(
+    const CsvTable& table, const std::set<std::string>& ignore) {
+  std::map<std::string, std::map<std::string, std::string>> out;
+  if (table.header.empty()) return out;
+  for (const auto& row : table.rows) {
+    auto& kept = out[row.at(table.header[0])];
+    for (const auto& [column, value] : row)
+      if (!ignore.count(column)) kept[column] = value;
+  }
+  return out;
+}
+
+const std::set<std::string>& studyTimingColumns() {
+  static const std::set<std::string> columns = {"render_s",
+                                                "total_s",
+                                                "rays_per_s",
+                                                "dicing_s",
+                                                "bvh_s",
+                                                "peak_memory_bytes",
+                                                "process_peak_rss_bytes"};
+  return columns;
+}
+
 std::string sourcePath(const std::string& relative) {
   return std::string(RELIEF_SOURCE_DIR) + "/" + relative;
 }

@@ -7,7 +7,9 @@
 
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,21 @@ std::string readFileBytes(const std::filesystem::path& file);
 std::string writeSceneFile(const std::filesystem::path& file, const nlohmann::json& scene);
 // RELIEF_SOURCE_DIR + "/" + relative, e.g. sourcePath("scenes/default.json").
 std::string sourcePath(const std::string& relative);
+
+// A CSV file as relief writes them (a header line, comma-separated cells, no quoting).
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::map<std::string, std::string>> rows;
+  bool wellFormed = true;  // every line complete, every row as wide as the header
+};
+CsvTable readCsv(const std::filesystem::path& file);
+// The rows by their first column, without the columns in `ignore` (timings, say), so two runs'
+// tables compare with ==.
+std::map<std::string, std::map<std::string, std::string>> rowsByKey(
+    const CsvTable& table, const std::set<std::string>& ignore = {});
+// The columns of relief study's results.csv that measure time or memory: they differ between
+// two runs of the same study, unlike everything else in a row.
+const std::set<std::string>& studyTimingColumns();
 
 // ---------------------------------------------------------------------------------------
 // Running the relief binary.

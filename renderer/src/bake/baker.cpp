@@ -150,12 +150,14 @@ void dilate(int width, int height, const std::vector<TexelState>& state, int pad
 
 BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions& options) {
   if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
-    throw InputError("bake: map size must be 1..16384 texels a side");
+    throw InputError("bake: the map size (--size) must be 1..16384 texels a side");
   if (options.samples < 1 || options.samples > 1024)
-    throw InputError("bake: samples per texel must be 1..1024");
-  if (options.padding < 0) throw InputError("bake: padding must be >= 0");
+    throw InputError("bake: samples per texel (--samples) must be 1..1024");
+  if (options.padding < 0) throw InputError("bake: --padding must be >= 0");
+  if (options.aoSamples < 0 || options.aoSamples > 4096)
+    throw InputError("bake: --ao-samples must be 1..4096");
   if (!(options.cageDistance >= 0) || !std::isfinite(options.cageDistance))
-    throw InputError("bake: the cage distance must be a finite number >= 0");
+    throw InputError("bake: --cage-distance must be a finite number >= 0");
 
   // LOW as the renderer sees it (no relief: its own smooth normals and tangents); HIGH
   // possibly diced and displaced.

@@ -111,6 +111,7 @@ int runBake(BakeCommand& cmd) {
   o.cageHit =
       cmd.cageHit == "outside" ? BakeOptions::CageHit::Outside : BakeOptions::CageHit::Nearest;
   o.seed = uint32_t(cmd.seed);
+  if (o.aoSamples < 0) throw InputError("--ao-samples must be 1..4096");
   if (!cmd.aoMap.empty() && o.aoSamples == 0) o.aoSamples = 32;
   if (cmd.aoMap.empty()) o.aoSamples = 0;
 

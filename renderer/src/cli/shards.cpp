@@ -266,10 +266,13 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
   // Poll: the merge's exit file, or Slurm saying it ended without running (a shard failed).
   const auto start = std::chrono::steady_clock::now();
   std::string state;
+  int unknown = 0;  // polls in a row where scontrol did not answer
   for (int tick = 0;; ++tick) {
     if (fs::exists(slurmDir / "merge.exit", ec)) break;
     state = jobState(mergeId);
-    if (terminal(state) || state.empty()) {
+    unknown = state.empty() ? unknown + 1 : 0;
+    // A busy controller may miss a poll; a job it no longer knows for 5 s has ended.
+    if (terminal(state) || unknown >= 20) {
       // Give a just-finished merge a moment to have its exit file visible (network storage).
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
       if (fs::exists(slurmDir / "merge.exit", ec)) break;

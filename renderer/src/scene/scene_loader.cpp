@@ -212,15 +212,20 @@ class Builder {
       for (size_t i = 0; i < lights.size(); ++i)
         readLight(lights[i], "lights[" + std::to_string(i) + "]");
     }
-    if (!root.contains("objects") || !root["objects"].is_array() || root["objects"].empty())
+    if (!root.contains("objects") || !root["objects"].is_array() || root["objects"].empty()) {
+      if (root.contains("compare"))
+        reader_.fail("objects",
+                     "this scene's objects are in its \"compare\" variants: use relief compare");
       reader_.fail("objects", "a scene needs a non-empty \"objects\" array");
+    }
     const json& objects = root["objects"];
     for (size_t i = 0; i < objects.size(); ++i)
       readObject(objects[i], "objects[" + std::to_string(i) + "]");
     for (const auto& key : {"camera", "render", "materials", "lights", "objects"}) (void)key;
     for (auto it = root.begin(); it != root.end(); ++it) {
+      // "compare" holds relief compare's variants (cmd_compare.cpp); other commands skip it.
       static const char* known[] = {"camera",  "render",  "materials", "lights",
-                                    "objects", "comment", "$schema"};
+                                    "objects", "comment", "$schema",   "compare"};
       if (std::find_if(std::begin(known), std::end(known),
                        [&](const char* k) { return it.key() == k; }) == std::end(known))
         warnOnce(scene_.path + ": unknown top-level key '" + it.key() + "'");
