@@ -124,6 +124,36 @@ TEST(Bake, SinesReliefMatchesTheAnalyticNormals) {
   EXPECT_LE(worstComponent, 1.0 / 255 + 1e-3);
 }
 
+// The same relief over a quad whose UVs are turned a quarter: u runs along +Z and v along −X,
+// so T = +Z, B = N × T = +X and a world normal n reads (n.z, n.x, n.y). A frame with the wrong
+// bitangent sign or the axes swapped fails this where the axis-aligned layout cannot tell.
+// Checked for the slides' averaged tangents, MikkTSpace and no tangents (dP/du per triangle).
+TEST(Bake, TurnedUvLayoutUsesTheNormalmapFrame) {
+  const Sines sines;
+  const Scene high = sceneOf(highSines(sines, 512), "high");
+  for (int variant = 0; variant < 3; ++variant) {
+    Mesh low = lowQuad();
+    for (size_t i = 0; i < low.positions.size(); ++i)
+      low.uvs[i] = {(low.positions[i].z + 1) / 2, (1 - low.positions[i].x) / 2};
+    low.tangents.clear();
+    if (variant == 0) computeTangentsAveraged(low);
+    if (variant == 1) computeTangentsMikk(low);
+    BakeOptions o;
+    o.width = o.height = 32;
+    o.quiet = true;
+    const BakeResult r = bake(sceneOf(low, "turned"), high, o);
+    double worst = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) {
+        const double u = (x + 0.5) / 32, v = (y + 0.5) / 32;
+        const glm::dvec3 n = sines.normal(1 - 2 * v, 2 * u - 1);
+        worst = std::max(
+            worst, angleDegrees(glm::dvec3(n.z, n.x, n.y), glm::dvec3(r.normals[y * 32 + x])));
+      }
+    EXPECT_LT(worst, 0.05) << "tangents variant " << variant;
+  }
+}
+
 TEST(Bake, LowOntoItselfIsTheFlatMap) {
   Mesh sphere = makeSphere({{"radius", 1.0}, {"segments", 24}, {"rings", 12}}, "sphere");
   computeTangentsMikk(sphere);

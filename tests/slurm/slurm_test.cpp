@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "regress/regress_helpers.h"
 #include "render/image_io.h"
 #include "support/cli_helpers.h"
 
@@ -108,6 +109,33 @@ TEST(Slurm, QuickRegressionSuiteGivesTheLocalVerdicts) {
   EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "report.html"));
 }
 
+// A failing case: its shard exits 0 (so the afterok merge runs) and the merge, hence --wait,
+// exits 1 as a local run does. One shard (--shards 1) is a split like any other.
+TEST(Slurm, AFailingCaseFailsTheMergeNotTheShard) {
+  ASSERT_TRUE(slurmAvailable());
+  TempDir dir("relief-slurm-fail-case");
+  nlohmann::json suite = tinySuite();
+  writeSceneFile(dir / "suite.json", suite);
+  const std::string path = (dir / "suite.json").string();
+  ProcessResult r = runRelief({"regress", path, "--update"}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.describe();
+  suite["cases"][1]["patch"] = {{"materials", {{"ball", {{"color", {0.2, 0.3, 0.7}}}}}}};
+  writeSceneFile(dir / "suite.json", suite);
+  for (const char* shards : {"2", "1"}) {
+    const std::string out = (dir / (std::string("out") + shards)).string();
+    r = runRelief({"regress", path, "-o", out, "--slurm", "--shards", shards, "--wait"}, 300);
+    EXPECT_EQ(r.exitCode, 1) << shards << " shards: " << r.describe();
+    EXPECT_NE(r.out.find("1 passed, 1 failed"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("merged from " + std::string(shards) + " shard"), std::string::npos)
+        << r.out;
+    for (int i = 0; i < std::stoi(shards); ++i)
+      EXPECT_EQ(readFileBytes(std::filesystem::path(out) / "slurm" /
+                              ("shard-" + std::to_string(i) + ".exit")),
+                "0\n")
+          << "shard " << i << " must exit 0 whatever its verdicts";
+  }
+}
+
 TEST(Slurm, TiledRenderMergedFromAJobArrayIsBitIdentical) {
   ASSERT_TRUE(slurmAvailable());
   TempDir dir("relief-slurm-render");
@@ -130,6 +158,20 @@ TEST(Slurm, TiledRenderMergedFromAJobArrayIsBitIdentical) {
   ASSERT_EQ(merged.pixels.size(), whole.pixels.size());
   EXPECT_EQ(
       std::memcmp(merged.pixels.data(), whole.pixels.data(), whole.pixels.size() * sizeof(float)),
+      0);
+
+  // Band 2 "lost" (its done marker gone, as after an interrupted task): only it is submitted
+  // again, and the merge is still bit-identical.
+  std::filesystem::remove(dir / "tiled.exr.parts" / "shards" / "done-2-of-4");
+  std::filesystem::remove(dir / "tiled.exr");
+  ProcessResult c = runRelief(slurm, 300);
+  ASSERT_TRUE(c.exited && c.exitCode == 0) << c.describe();
+  EXPECT_NE(c.out.find("submitted 1 of 4 shards"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("(tasks 2)"), std::string::npos) << c.out;
+  const Image again = readImage((dir / "tiled.exr").string());
+  ASSERT_EQ(again.pixels.size(), whole.pixels.size());
+  EXPECT_EQ(
+      std::memcmp(again.pixels.data(), whole.pixels.data(), whole.pixels.size() * sizeof(float)),
       0);
 }
 

@@ -33,12 +33,6 @@ struct BakeCommand {
   long long seed = 0;
 };
 
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (auto& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
-}
-
 void checkImagePath(const std::string& flag, const std::string& path) {
   const std::string ext = lowerExtension(path);
   if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff")
@@ -84,9 +78,10 @@ void writeGray(const std::string& path, int width, int height, const std::vector
   });
 }
 
-std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
+// %.9g: every float digit (std::to_string keeps six decimals, too few for small models).
+std::string exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
 }
 
@@ -156,9 +151,9 @@ int runBake(BakeCommand& cmd) {
     const float range = r.heightMax - r.heightMin;
     if (!asFloat)
       for (auto& v : h) v = range > 0 ? (v - r.heightMin) / range : 0.5f;
-    writeGray(cmd.heightMap, r.width, r.height, h, asFloat ? 32 : 16,
-              {{"relief:height_min", std::to_string(r.heightMin)},
-               {"relief:height_max", std::to_string(r.heightMax)}});
+    writeGray(
+        cmd.heightMap, r.width, r.height, h, asFloat ? 32 : 16,
+        {{"relief:height_min", exact(r.heightMin)}, {"relief:height_max", exact(r.heightMax)}});
   }
   if (!cmd.aoMap.empty()) writeGray(cmd.aoMap, r.width, r.height, r.occlusion, cmd.bits);
   if (!cmd.missMask.empty()) {
@@ -209,8 +204,7 @@ int runBake(BakeCommand& cmd) {
   if (r.missedTexels)
     warnOnce(std::to_string(r.missedTexels) + " of " + std::to_string(r.coveredTexels) +
              " covered texels found no HIGH surface within the cage distance " +
-             fmt("%g", r.cageDistance) +
-             " (filled from their neighbours; --miss-mask shows where)");
+             exact(r.cageDistance) + " (filled from their neighbours; --miss-mask shows where)");
   if (!o.quiet)
     std::fprintf(stderr,
                  "relief: baked %s (%dx%d, %zu texels covered, %zu missed, %zu LOW / %zu HIGH "

@@ -105,8 +105,14 @@ std::vector<Job> variantJobs(const CompareCommand& cmd, const nlohmann::json& ro
     if (!scene.contains("objects")) scene["objects"] = nlohmann::json::array();
     for (const auto& o : v["objects"]) scene["objects"].push_back(o);
     const std::string name = v["name"].get<std::string>();
-    for (const auto& j : jobs)
+    for (const auto& j : jobs) {
       if (j.name == name) throw InputError(where + ": two variants are named '" + name + "'");
+      if (fileStem(j.name) == fileStem(name))
+        throw InputError(where + ": variants '" + j.name + "' and '" + name +
+                         "' would share the file name " + fileStem(name) + ".exr");
+    }
+    if (fileStem(name) == "compare")
+      throw InputError(where + ": a variant may not be named 'compare' (compare.png is the still)");
     const SceneOverrides overrides = cmd.scene.overrides();
     Job job{name, [scene, name, path, baseDir, overrides] {
               return loadSceneJson(scene, path + " [" + name + "]", baseDir, overrides);

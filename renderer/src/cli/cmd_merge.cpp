@@ -19,9 +19,7 @@ struct MergeCommand {
 };
 
 int runMerge(const MergeCommand& cmd) {
-  std::string ext = std::filesystem::path(cmd.output).extension().string();
-  for (auto& c : ext) c = char(std::tolower((unsigned char)c));
-  if (ext != ".exr")
+  if (lowerExtension(cmd.output) != ".exr")
     throw InputError(cmd.output + ": relief merge writes .exr (all channels and the metadata)");
   // Headers first: every check is made before any pixels are read.
   std::vector<PartInfo> parts;

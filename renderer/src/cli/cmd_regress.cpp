@@ -46,16 +46,57 @@ struct RegressCommand {
 };
 
 int mergeRegress(const RegressCommand& cmd);
-int submitRegress(const RegressCommand& cmd);
 
-std::string shellQuote(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                        "0123456789-_./=:,") == std::string::npos)
-    return s;
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
+// What a case's verdict depends on besides the code: its scene, files and settings (the
+// case hash) and its stored reference. A shard whose verdicts were made with other ones is
+// stale and is run again rather than merged.
+std::string caseIdentity(const RegressionCase& c, const std::string& refsDir) {
+  const ReferencePaths paths = referencePaths(refsDir, c.name);
+  std::string ref;
+  for (const std::string& f : {paths.info, paths.mean, paths.variance}) {
+    std::error_code ec;
+    const auto size = fs::file_size(f, ec);
+    const auto time = fs::last_write_time(f, ec).time_since_epoch().count();
+    ref += std::to_string(ec ? 0 : size) + ":" + std::to_string(time) + ";";
+  }
+  return c.hash + "/" + hashHex(ref);
 }
+
+// The relief executable itself (size and modification time): verdicts of another build are
+// stale too.
+std::string buildIdentity() {
+  std::error_code ec;
+  const fs::path exe = selfExecutable();
+  return std::string(RELIEF_VERSION) + "/" + std::to_string(fs::file_size(exe, ec)) + "/" +
+         std::to_string(fs::last_write_time(exe, ec).time_since_epoch().count());
+}
+
+// Shards of DIR whose verdicts are missing or stale for the `selected` cases.
+std::vector<int> shardsToRun(const std::string& dir, int count,
+                             const std::vector<const RegressionCase*>& selected,
+                             const std::string& refsDir) {
+  std::vector<int> todo = missingShards(dir, count);
+  for (int i = 0; i < count; ++i) {
+    if (std::find(todo.begin(), todo.end(), i) != todo.end()) continue;
+    const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
+    nlohmann::json j;
+    try {
+      std::ifstream in(file);
+      j = nlohmann::json::parse(in);
+    } catch (const std::exception&) {
+      todo.push_back(i);
+      continue;
+    }
+    bool fresh = j.value("build", "") == buildIdentity() && j.contains("identity");
+    for (size_t k = 0; fresh && k < selected.size(); ++k)
+      if (Shard{i, count, true}.owns(k))
+        fresh = j["identity"].value(selected[k]->name, "") == caseIdentity(*selected[k], refsDir);
+    if (!fresh) todo.push_back(i);
+  }
+  std::sort(todo.begin(), todo.end());
+  return todo;
+}
+int submitRegress(const RegressCommand& cmd);
 
 // Runs work(i) for i in [0, count) on `jobs` threads; rethrows the first exception (in case
 // order) once all have stopped.
@@ -223,8 +264,12 @@ int runRegress(RegressCommand cmd) {
   if (shard.active()) {
     // The verdicts go to DIR/shards/results-I-of-N.json; --merge writes the reports. A shard
     // that ran to the end exits 0 whatever its verdicts, so the merge job (afterok) runs.
+    nlohmann::json identity = nlohmann::json::object();
+    for (const RegressionCase* c : selected) identity[c->name] = caseIdentity(*c, cmd.refsDir);
     nlohmann::json j{
         {"suite", fs::absolute(cmd.suite).string()},
+        {"build", buildIdentity()},
+        {"identity", identity},
         {"refs", fs::absolute(cmd.refsDir).string()},
         {"refs_given", cmd.refsGiven},
         {"filter", cmd.filter},
@@ -304,6 +349,18 @@ int mergeRegress(const RegressCommand& cmd) {
   }
   const nlohmann::json& first = parts.front();
   const Suite suite = loadSuite(first.at("suite"));
+  {
+    std::vector<const RegressionCase*> selected;
+    for (const auto& c : suite.cases)
+      if (matchesFilter(c.name, first.at("filter"))) selected.push_back(&c);
+    const std::vector<int> stale = shardsToRun(dir, count, selected, first.at("refs"));
+    if (!stale.empty()) {
+      std::string list;
+      for (int i : stale) list += (list.empty() ? "" : ", ") + std::to_string(i);
+      throw InputError(dir + ": shards " + list + " of " + std::to_string(count) +
+                       " were run with another build, scene or reference; run them again");
+    }
+  }
   std::map<std::string, const nlohmann::json*> byName;
   double wall = 0;
   for (const auto& p : parts) {
@@ -353,27 +410,38 @@ int submitRegress(const RegressCommand& cmd) {
   if (cmd.update) throw InputError("--slurm does not apply to --update");
   if (cmd.outDir.empty()) throw InputError("-o DIR is required");
   if (cmd.slurm.shards < 1) throw InputError("--shards must be at least 1");
-  const Suite suite = loadSuite(cmd.suite);  // bad input fails here, not on a node
-  (void)suite;
+  // Bad input fails here, not on a node.
+  const Suite suite = loadSuite(cmd.suite);
+  std::vector<const RegressionCase*> selected;
+  for (const auto& c : suite.cases)
+    if (matchesFilter(c.name, cmd.filter)) selected.push_back(&c);
+  if (selected.empty())
+    throw InputError("--filter '" + cmd.filter + "' matches no case of " + cmd.suite);
+  for (const RegressionCase* c : selected) c->load(c->seed);
   const std::string dir = fs::absolute(cmd.outDir).lexically_normal().string();
   checkWritableFolder(dir);
   const int n = cmd.slurm.shards;
+  checkNoOtherSplit(dir, n);
+  std::string refsDir = cmd.refsDir;
+  if (refsDir.empty()) refsDir = (fs::path(cmd.suite).parent_path() / "references").string();
+  if (refsDir.empty()) refsDir = "references";
   SlurmJob job;
   job.name = "relief-regress";
   job.dir = dir;
   job.count = n;
-  job.indices = missingShards(dir, n);
-  job.shardCommand = {selfExecutable(),
-                      "regress",
-                      fs::absolute(cmd.suite).string(),
-                      "-o",
-                      dir,
-                      "--shard",
-                      "{I}/" + std::to_string(n),
-                      "--threads",
-                      cmd.threads > 0 ? std::to_string(cmd.threads) : std::string("{CPUS}"),
-                      "--jobs",
-                      std::to_string(cmd.jobs)};
+  job.indices = shardsToRun(dir, n, selected, fs::absolute(refsDir).string());
+  job.shardCommand = {
+      selfExecutable(),
+      "regress",
+      fs::absolute(cmd.suite).string(),
+      "-o",
+      dir,
+      "--shard",
+      "{I}/" + std::to_string(n),
+      "--threads",
+      cmd.threads > 0 || cmd.jobs > 1 ? std::to_string(cmd.threads) : std::string("{CPUS}"),
+      "--jobs",
+      std::to_string(cmd.jobs)};
   if (cmd.quiet) job.shardCommand.push_back("--quiet");
   if (!cmd.refsDir.empty())
     job.shardCommand.insert(job.shardCommand.end(), {"--refs", fs::absolute(cmd.refsDir).string()});

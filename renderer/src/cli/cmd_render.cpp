@@ -55,8 +55,7 @@ int runRender(const RenderCommand& cmdIn) {
   const auto wallStart = std::chrono::steady_clock::now();
   // Check the output before spending minutes rendering.
   {
-    std::string ext = std::filesystem::path(cmd.output).extension().string();
-    for (auto& c : ext) c = char(std::tolower(c));
+    const std::string ext = lowerExtension(cmd.output);
     if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
       throw InputError(cmd.output + ": unknown output format '" + ext +
                        "' (use .exr, .png or .jpg)");
@@ -158,6 +157,12 @@ int runRender(const RenderCommand& cmdIn) {
                  cmd.output.c_str());
     return 130;
   }
+  // A finished band says so next to the parts: a resubmission skips it, and only it (an
+  // interrupted band's part exists but is marked partial).
+  if (tile.active()) {
+    const std::filesystem::path folder = std::filesystem::path(cmd.output).parent_path();
+    markShardDone(folder.empty() ? "." : folder.string(), tile);
+  }
   if (!cmd.scene.quiet && part)
     std::fprintf(stderr, "relief: wrote %s (crop %s of %dx%d, samples %s of %d spp, %.2f s)\n",
                  cmd.output.c_str(), formatCrop(crop).c_str(), width, height,
@@ -178,9 +183,7 @@ int submitRender(const RenderCommand& cmd) {
   if (cmd.tiles > scene.render.height)
     throw InputError("--tiles " + std::to_string(cmd.tiles) + ": more bands than the image's " +
                      std::to_string(scene.render.height) + " rows");
-  std::string ext = std::filesystem::path(cmd.output).extension().string();
-  for (auto& c : ext) c = char(std::tolower(c));
-  if (ext != ".exr")
+  if (lowerExtension(cmd.output) != ".exr")
     throw InputError(cmd.output + ": a render merged from tiles is written as .exr");
   const std::string out = std::filesystem::absolute(cmd.output).lexically_normal().string();
   const std::string parts = out + ".parts";
@@ -194,13 +197,17 @@ int submitRender(const RenderCommand& cmd) {
   job.shardCommand.insert(job.shardCommand.end(), sceneArgs.begin(), sceneArgs.end());
   job.shardCommand.insert(job.shardCommand.end(), {"-o", parts + "/part-{I}.exr", "--tile",
                                                    "{I}/" + std::to_string(cmd.tiles), "--quiet"});
+  if (cmd.scene.threads == 0)
+    job.shardCommand.insert(job.shardCommand.end(), {"--threads", "{CPUS}"});
   job.mergeCommand = {selfExecutable(), "merge"};
+  checkNoOtherSplit(parts, cmd.tiles);
   std::error_code ec;
   for (int i = 0; i < cmd.tiles; ++i) {
     const std::string part = parts + "/part-" + std::to_string(i) + ".exr";
     job.mergeCommand.push_back(part);
-    if (!std::filesystem::exists(part, ec)) job.indices.push_back(i);
   }
+  // Bands without their done marker (never run, failed or interrupted) are submitted.
+  job.indices = missingShards(parts, cmd.tiles);
   job.mergeCommand.insert(job.mergeCommand.end(), {"-o", out});
   if (job.indices.empty()) {
     // Every band is there (an earlier submission whose merge failed): merge here.

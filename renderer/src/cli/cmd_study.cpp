@@ -567,6 +567,7 @@ int submitStudy(const StudyCommand& cmd) {
   fs::create_directories(fs::path(dir) / "references", ec);
   checkOrWriteFingerprint(plan, dir);
   const int n = cmd.slurm.shards;
+  checkNoOtherSplit(dir, n);
   SlurmJob job;
   job.name = "relief-study";
   job.dir = dir;

@@ -49,8 +49,14 @@ struct Captured {
 Captured capture(const std::vector<std::string>& argv) {
   Captured c;
   char outName[] = "/tmp/relief-sbatch-out-XXXXXX", errName[] = "/tmp/relief-sbatch-err-XXXXXX";
-  const int outFd = mkstemp(outName), errFd = mkstemp(errName);
-  if (outFd < 0 || errFd < 0) throw std::runtime_error("cannot create temporary files");
+  const int outFd = mkostemp(outName, O_CLOEXEC), errFd = mkostemp(errName, O_CLOEXEC);
+  if (outFd < 0 || errFd < 0) {
+    for (int fd : {outFd, errFd})
+      if (fd >= 0) ::close(fd);
+    if (outFd >= 0) ::unlink(outName);
+    if (errFd >= 0) ::unlink(errName);
+    throw std::runtime_error("cannot create temporary files in /tmp");
+  }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, outFd, 1);
@@ -76,12 +82,6 @@ Captured capture(const std::vector<std::string>& argv) {
   return c;
 }
 
-std::string shellQuote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 // A command line for /bin/sh; "{I}" becomes the array task id and "{CPUS}" the cores Slurm
 // gave the task (0, all cores, outside Slurm).
 std::string shellLine(const std::vector<std::string>& argv) {
@@ -104,6 +104,16 @@ std::string shellLine(const std::vector<std::string>& argv) {
     line += (line.empty() ? "" : " ") + word;
   }
   return line;
+}
+
+// A batch script: runs `command`, then records its exit status in the file `exitFile` (a
+// shell word) through a temporary name and a rename, so a reader never sees half a number.
+std::string batchScript(const std::string& what, const std::string& command,
+                        const std::string& exitFile) {
+  return "#!/bin/sh\n# Written by relief: " + what + ".\n" + command +
+         "\ncode=$?\nexit_file=" + exitFile +
+         "\necho $code > \"$exit_file.tmp.$$\" && mv \"$exit_file.tmp.$$\" \"$exit_file\"\n"
+         "exit $code\n";
 }
 
 std::vector<std::string> splitWords(const std::string& s) {
@@ -150,6 +160,15 @@ std::string joinInts(const std::vector<int>& v, const char* sep) {
 
 }  // namespace
 
+std::string shellQuote(const std::string& s) {
+  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                        "0123456789-_./=:,") == std::string::npos)
+    return s;
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 std::string Shard::tag() const {
   return std::to_string(index) + "-of-" + std::to_string(count);
 }
@@ -160,7 +179,7 @@ Shard parseShard(const std::string& text, const std::string& flag) {
   if (std::sscanf(text.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/' || n < 1 ||
       i < 0 || i >= n)
     throw InputError(flag + ": expected I/N with 0 <= I < N (e.g. 0/4), got '" + text + "'");
-  return Shard{i, n};
+  return Shard{i, n, true};
 }
 
 std::vector<int> missingShards(const std::string& dir, int count) {
@@ -173,6 +192,8 @@ std::vector<int> missingShards(const std::string& dir, int count) {
 }
 
 void markShardDone(const std::string& dir, const Shard& shard) {
+  std::error_code ec;
+  fs::create_directories(fs::path(dir) / "shards", ec);
   writeText(fs::path(dir) / "shards" / ("done-" + shard.tag()), "done\n");
 }
 
@@ -192,6 +213,17 @@ int shardCountIn(const std::string& dir, const std::string& what) {
         dir + "/shards: holds shards of different splits (N = " + std::to_string(*counts.begin()) +
         " and " + std::to_string(*counts.rbegin()) + "); remove the stale ones");
   return *counts.begin();
+}
+
+void checkNoOtherSplit(const std::string& dir, int count) {
+  std::error_code ec;
+  if (!fs::is_directory(fs::path(dir) / "shards", ec) || fs::is_empty(fs::path(dir) / "shards", ec))
+    return;
+  const int found = shardCountIn(dir, "");
+  if (found != count)
+    throw InputError(dir + "/shards: holds shards of a split into " + std::to_string(found) +
+                     ", not " + std::to_string(count) + " (use --shards " + std::to_string(found) +
+                     ", or remove " + dir + "/shards)");
 }
 
 void checkWritableFolder(const std::string& dir) {
@@ -218,19 +250,31 @@ std::string selfExecutable() {
 int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
   const fs::path slurmDir = fs::path(job.dir) / "slurm";
   checkWritableFolder(slurmDir.string());
+  if (job.indices.empty()) throw std::logic_error("submitToSlurm: no shard to submit");
+  // The previous submission's jobs must have ended: a second task of one shard would write
+  // the same files.
+  std::error_code ec;
+  const fs::path jobsFile = slurmDir / "jobs";
+  if (fs::exists(jobsFile, ec)) {
+    std::stringstream ids(readText(jobsFile));
+    for (std::string id; ids >> id;) {
+      const Captured q = capture({"squeue", "-h", "-j", id, "-o", "%i %T"});
+      if (q.status == 0 && q.out.find_first_not_of(" \n") != std::string::npos)
+        throw InputError(job.dir + ": job " + id +
+                         " of the previous submission is still queued or running; wait for it "
+                         "(or scancel " +
+                         id + ") before submitting again");
+    }
+  }
   // Each script records its exit status next to its log, so waiting and resubmitting need
   // nothing from Slurm's accounting.
   const std::string shardScript =
-      "#!/bin/sh\n"
-      "# Written by relief: array task $SLURM_ARRAY_TASK_ID runs one shard.\n" +
-      shellLine(job.shardCommand) + "\ncode=$?\necho $code > " +
-      shellQuote((slurmDir / "shard-").string()) + "\"$SLURM_ARRAY_TASK_ID\".exit\nexit $code\n";
-  const std::string mergeScript = "#!/bin/sh\n# Written by relief: merges the shards.\n" +
-                                  shellLine(job.mergeCommand) + "\ncode=$?\necho $code > " +
-                                  shellQuote((slurmDir / "merge.exit").string()) + "\nexit $code\n";
+      batchScript("array task $SLURM_ARRAY_TASK_ID runs one shard", shellLine(job.shardCommand),
+                  shellQuote((slurmDir / "shard-").string()) + "\"$SLURM_ARRAY_TASK_ID\".exit");
+  const std::string mergeScript = batchScript("merges the shards", shellLine(job.mergeCommand),
+                                              shellQuote((slurmDir / "merge.exit").string()));
   writeText(slurmDir / "shard.sh", shardScript);
   writeText(slurmDir / "merge.sh", mergeScript);
-  std::error_code ec;
   fs::remove(slurmDir / "merge.exit", ec);
   for (int i : job.indices) fs::remove(slurmDir / ("shard-" + std::to_string(i) + ".exit"), ec);
 
@@ -256,6 +300,7 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
   merge.insert(merge.end(), extra.begin(), extra.end());
   merge.push_back((slurmDir / "merge.sh").string());
   const std::string mergeId = jobIdOf(capture(merge), "merge job");
+  writeText(jobsFile, arrayId + "\n" + mergeId + "\n");
   std::printf("relief: submitted %zu of %d shards as job array %s (tasks %s), merge as job %s\n",
               job.indices.size(), job.count, arrayId.c_str(), joinInts(job.indices, ",").c_str(),
               mergeId.c_str());
@@ -267,15 +312,24 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   std::string state;
   int unknown = 0;  // polls in a row where scontrol did not answer
+  bool completedWithoutFile = false;
   for (int tick = 0;; ++tick) {
     if (fs::exists(slurmDir / "merge.exit", ec)) break;
     state = jobState(mergeId);
     unknown = state.empty() ? unknown + 1 : 0;
-    // A busy controller may miss a poll; a job it no longer knows for 5 s has ended.
-    if (terminal(state) || unknown >= 20) {
-      // Give a just-finished merge a moment to have its exit file visible (network storage).
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    // A restarting controller may not answer for a while; a job unknown for a minute ended
+    // long enough ago for Slurm to forget it.
+    if (terminal(state) || unknown >= 240) {
+      // A merge that ran may take a moment to show its exit file on network storage; one
+      // cancelled for a failed shard never writes it.
+      const bool ran = state == "COMPLETED" || state == "FAILED" || state.empty();
+      for (int i = 0; ran && i < 40 && !fs::exists(slurmDir / "merge.exit", ec); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(250));
       if (fs::exists(slurmDir / "merge.exit", ec)) break;
+      if (state == "COMPLETED") {
+        completedWithoutFile = true;  // exit 0 by Slurm's word
+        break;
+      }
       std::vector<int> failed;
       for (int i : job.indices) {
         const fs::path f = slurmDir / ("shard-" + std::to_string(i) + ".exit");
@@ -295,7 +349,7 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
-  const int code = std::atoi(readText(slurmDir / "merge.exit").c_str());
+  const int code = completedWithoutFile ? 0 : std::atoi(readText(slurmDir / "merge.exit").c_str());
   // The merge's own report (what it printed), so --wait reads like a local run.
   std::fputs(readText(slurmDir / "merge.out").c_str(), stdout);
   std::fflush(stdout);

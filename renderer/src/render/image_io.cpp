@@ -6,14 +6,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <random>
 
 #include "core/error.h"
 
 namespace fs = std::filesystem;
 
 namespace relief {
-
-namespace {
 
 std::string lowerExtension(const std::string& path) {
   std::string ext = fs::path(path).extension().string();
@@ -22,8 +21,6 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-}  // namespace
-
 void writeAtomically(const std::string& path,
                      const std::function<void(const std::string&)>& write) {
   const fs::path target(path);
@@ -31,8 +28,12 @@ void writeAtomically(const std::string& path,
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw InputError(path + ": folder '" + dir.string() + "' does not exist");
-  const fs::path tmp = dir / ("." + target.stem().string() + ".tmp" + std::to_string(getpid()) +
-                              target.extension().string());
+  char host[64] = "";
+  gethostname(host, sizeof host - 1);
+  std::random_device random;
+  const fs::path tmp =
+      dir / ("." + target.stem().string() + ".tmp-" + host + "-" + std::to_string(getpid()) + "-" +
+             std::to_string(random()) + target.extension().string());
   try {
     write(tmp.string());
   } catch (...) {

@@ -25,7 +25,12 @@ Image readImage(const std::string& path);
 // The same without the pixels (Image::pixels empty): size, window, channels, metadata.
 Image readImageHeader(const std::string& path);
 
+// ".exr" for "a/B.EXR": the extension, lower-cased.
+std::string lowerExtension(const std::string& path);
+
 // Writes `write(tmpPath)` then renames tmpPath to `path` (same folder, keeps the extension).
+// The temporary name carries the host, the pid and a random number, so processes on several
+// machines writing into one shared folder never share one.
 void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
 
 inline float linearToSrgb(float v) {

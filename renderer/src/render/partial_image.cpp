@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "core/error.h"
+#include "render/image_io.h"
 
 namespace fs = std::filesystem;
 
@@ -58,12 +59,6 @@ bool parseIntList(const std::string& s, char sep, int count, int* out) {
     if (!parseInt(s, &pos, &out[i])) return false;
   }
   return pos == s.size();
-}
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = fs::path(path).extension().string();
-  for (auto& c : ext) c = char(std::tolower((unsigned char)c));
-  return ext;
 }
 
 const std::string* findMeta(const Image& image, const char* key) {

@@ -67,6 +67,9 @@ const HeightField* SceneResources::height(const json& spec, const std::string& w
     scale = field["scale"].get<float>();
     field.erase("scale");
   }
+  // An image field's file goes through the search path like every other file name.
+  if (field.is_object() && field.contains("file") && field["file"].is_string())
+    field["file"] = resolvePath(field["file"].get<std::string>());
   return adopt(makeHeightField(field, scale, baseDir_, where));
 }
 

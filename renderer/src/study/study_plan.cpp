@@ -252,7 +252,11 @@ std::string StudyRun::key(const StudyPlan& plan) const {
 
 json StudyPlan::fingerprint() const {
   json sceneList = json::array();
-  for (const auto& s : scenes) sceneList.push_back({{"path", s.path}, {"scene", s.scene}});
+  // Canonical paths: a study named by a relative path here and an absolute one on a cluster
+  // node (or from another folder) is the same study.
+  std::error_code ec;
+  for (const auto& s : scenes)
+    sceneList.push_back({{"path", fs::weakly_canonical(s.path, ec).string()}, {"scene", s.scene}});
   return json{{"scenes", sceneList},
               {"fixes", fixes},
               {"render", overridesJson(render)},
