@@ -205,8 +205,8 @@ TEST(CliBench, ReliefMethodsAndDicingRatesOnAReliefScene) {
   EXPECT_GT(fine["scene_bytes"].get<double>(), coarse["scene_bytes"].get<double>());
   EXPECT_GE(fine["dicing_s"].get<double>(), 0);
 
-  const ProcessResult bad = runRelief({"bench", sourcePath("scenes/flagship.json"), "--res",
-                                       "48x32", "--dicing-rates", "1,fast"});
+  const ProcessResult bad = runRelief(
+      {"bench", sourcePath("scenes/flagship.json"), "--res", "48x32", "--dicing-rates", "1,fast"});
   EXPECT_TRUE(bad.exited && bad.exitCode == 2) << bad.describe();
   EXPECT_NE(bad.err.find("fast"), std::string::npos) << bad.err;
 }
@@ -235,6 +235,21 @@ TEST(CliRender, PlainGlbRendersWithoutASceneFile) {
   EXPECT_EQ(channel(img, 16, 16, "A"), 1.0f) << "the camera should be aimed at the model";
   EXPECT_GT(litSum / std::max(covered, 1), 0.01)
       << "the default sun and sky should light the model";
+}
+
+// As the README runs it: from the repository root with relative scene paths, whose relative
+// texture and height-image names resolve against the scene's folder exactly once.
+TEST(CliRender, RelativeScenePathsFromTheSourceTree) {
+  TempDir dir("relief-relative");
+  const std::filesystem::path before = std::filesystem::current_path();
+  std::filesystem::current_path(RELIEF_SOURCE_DIR);
+  std::vector<ProcessResult> results;
+  for (const char* relief : {"bump", "normal", "displacement"})
+    results.push_back(runRelief(
+        {"render", "scenes/flagship.json", "-o", (dir / (std::string(relief) + ".png")).string(),
+         "--res", "32x24", "--spp", "1", "--relief", relief, "--dicing-rate", "4", "--quiet"}));
+  std::filesystem::current_path(before);
+  for (const auto& r : results) EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
 }
 
 }  // namespace

@@ -67,9 +67,11 @@ const HeightField* SceneResources::height(const json& spec, const std::string& w
     scale = field["scale"].get<float>();
     field.erase("scale");
   }
-  // An image field's file goes through the search path like every other file name.
+  // An image field's file goes through the search path like every other file name; made
+  // absolute, since the field joins a relative name to baseDir once more.
   if (field.is_object() && field.contains("file") && field["file"].is_string())
-    field["file"] = resolvePath(field["file"].get<std::string>());
+    field["file"] =
+        std::filesystem::absolute(resolvePath(field["file"].get<std::string>())).string();
   return adopt(makeHeightField(field, scale, baseDir_, where));
 }
 
