@@ -8,6 +8,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <thread>
 
 #include "regress/regress_helpers.h"
 #include "render/image_io.h"
@@ -107,6 +108,39 @@ TEST(Slurm, QuickRegressionSuiteGivesTheLocalVerdicts) {
   EXPECT_GE(want.size(), 18u);
   EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "junit.xml"));
   EXPECT_TRUE(std::filesystem::exists(dir / "slurm" / "report.html"));
+}
+
+// While the jobs of a submission are queued or running, submitting into the same folder
+// again is refused (two tasks of one shard would write the same files); once they end, the
+// same command finds every shard done and only merges.
+TEST(Slurm, NoResubmissionOverRunningJobs) {
+  ASSERT_TRUE(slurmAvailable());
+  TempDir dir("relief-slurm-busy");
+  const std::vector<std::string> args = {"study",
+                                         sourcePath("scenes/studies/cost.json"),
+                                         "--quick",
+                                         "-o",
+                                         (dir / "study").string(),
+                                         "--no-charts",
+                                         "--slurm",
+                                         "--shards",
+                                         "2"};
+  ProcessResult first = runRelief(args, 60);
+  ASSERT_TRUE(first.exited && first.exitCode == 0) << first.describe();
+  ProcessResult second = runRelief(args, 60);
+  EXPECT_EQ(second.exitCode, 2) << second.describe();
+  EXPECT_NE(second.err.find("still queued or running"), std::string::npos) << second.err;
+  // Wait for the first submission's merge, then the same command has nothing left to run.
+  for (int i = 0; i < 240 && !std::filesystem::exists(dir / "study" / "slurm" / "merge.exit"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  ASSERT_EQ(readFileBytes(dir / "study" / "slurm" / "merge.exit"), "0\n");
+  for (int i = 0; i < 40; ++i) {  // the merge job may still be completing in Slurm's eyes
+    second = runRelief(args, 60);
+    if (second.exitCode == 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  EXPECT_EQ(second.exitCode, 0) << second.describe();
+  EXPECT_NE(second.out.find("all 2 shards are done"), std::string::npos) << second.out;
 }
 
 // A failing case: its shard exits 0 (so the afterok merge runs) and the merge, hence --wait,

@@ -258,7 +258,9 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
   if (fs::exists(jobsFile, ec)) {
     std::stringstream ids(readText(jobsFile));
     for (std::string id; ids >> id;) {
-      const Captured q = capture({"squeue", "-h", "-j", id, "-o", "%i %T"});
+      // Only live states: some Slurm versions list a finished job asked for by id.
+      const Captured q = capture({"squeue", "-h", "-j", id, "-o", "%i %T", "--states",
+                                  "PENDING,CONFIGURING,RUNNING,COMPLETING,SUSPENDED,REQUEUED"});
       if (q.status == 0 && q.out.find_first_not_of(" \n") != std::string::npos)
         throw InputError(job.dir + ": job " + id +
                          " of the previous submission is still queued or running; wait for it "
