@@ -25,20 +25,6 @@ Image renderDefault(const TempDir& dir, const std::string& name,
   return readImage(out);
 }
 
-// Pixel arrays compared as bytes: NaN == NaN and -0 != +0, i.e. truly bit-identical.
-bool bitIdentical(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         a.pixels.size() == b.pixels.size() &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)) == 0;
-}
-
-size_t differingValues(const Image& a, const Image& b) {
-  size_t n = 0;
-  for (size_t i = 0; i < std::min(a.pixels.size(), b.pixels.size()); ++i)
-    n += std::memcmp(&a.pixels[i], &b.pixels[i], sizeof(float)) != 0;
-  return n;
-}
-
 TEST(Determinism, ThreadCountDoesNotChangeThePixels) {
   TempDir dir("relief-determinism");
   const Image one = renderDefault(dir, "one.exr", {"--threads", "1"});

@@ -43,13 +43,6 @@ Image merge(const TempDir& dir, const std::vector<std::string>& parts,
   return readImage(out);
 }
 
-// Pixel arrays compared as bytes (as in determinism_test.cpp): truly bit-identical.
-bool bitIdentical(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         a.pixels.size() == b.pixels.size() &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)) == 0;
-}
-
 std::map<std::string, std::string> reliefMetadata(const Image& img) {
   std::map<std::string, std::string> m;
   for (const auto& [k, v] : img.metadata)

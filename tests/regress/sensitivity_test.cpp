@@ -68,11 +68,6 @@ RegressionCase withAlbedo(RegressionCase c, const std::string& material, double 
   return c;
 }
 
-bool sameBits(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)) == 0;
-}
-
 TEST_F(RegressSensitivity, AlbedoChangedByThreePercentFails) {
   // The plastic ball of the studio scene, its diffuse albedo 3 % brighter: an error a fixed
   // idiff threshold tuned not to flag this case's noise would not see.
@@ -123,8 +118,8 @@ TEST_F(RegressSensitivity, RendersAreBitIdenticalRunToRunAndForOneAndTwoThreads)
     const Image a = renderCase(c, c.seed, two).image;
     const Image b = renderCase(c, c.seed, two).image;
     const Image d = renderCase(c, c.seed, one).image;
-    EXPECT_TRUE(sameBits(a, b)) << name << ": two runs differ";
-    EXPECT_TRUE(sameBits(a, d)) << name << ": 1 and 2 threads differ";
+    EXPECT_TRUE(bitIdentical(a, b)) << name << ": two runs differ";
+    EXPECT_TRUE(bitIdentical(a, d)) << name << ": 1 and 2 threads differ";
   }
 }
 
@@ -153,7 +148,7 @@ TEST_F(RegressSensitivity, ReplicaIsAFreshRenderAtItsSeed) {
         mean.at(x, y, ch) = float(m);
       }
   roundToHalf(mean, {"R", "G", "B", "A"});
-  EXPECT_TRUE(sameBits(mean, ref.data.mean));
+  EXPECT_TRUE(bitIdentical(mean, ref.data.mean));
 }
 
 // ---------------------------------------------------------------------------------------

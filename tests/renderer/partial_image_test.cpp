@@ -13,9 +13,12 @@
 #include <random>
 
 #include "core/error.h"
+#include "support/cli_helpers.h"
 
 namespace relief {
 namespace {
+
+using test::bitIdentical;
 
 // Two-pass mean and M2: the reference the streaming formulas must match.
 SampleStats direct(const std::vector<double>& xs) {
@@ -193,12 +196,6 @@ Image wholeImage() {
   Image img = filmImage({0, 0, kW, kH}, {0, kSpp});
   img.originX = img.originY = img.fullWidth = img.fullHeight = 0;
   return img;
-}
-
-bool bitIdentical(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && a.channels == b.channels &&
-         a.pixels.size() == b.pixels.size() &&
-         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)) == 0;
 }
 
 // Float rounding, from the parts' float values (each within 2^-24 relative of the double

@@ -190,9 +190,7 @@ TEST(Slurm, TiledRenderMergedFromAJobArrayIsBitIdentical) {
   ASSERT_EQ(merged.height, 45);  // 45 rows: bands of 11 and 12, off the 16-pixel tile grid
   ASSERT_EQ(merged.channels, whole.channels);
   ASSERT_EQ(merged.pixels.size(), whole.pixels.size());
-  EXPECT_EQ(
-      std::memcmp(merged.pixels.data(), whole.pixels.data(), whole.pixels.size() * sizeof(float)),
-      0);
+  EXPECT_TRUE(bitIdentical(merged, whole)) << differingValues(merged, whole) << " values differ";
 
   // Band 2 "lost" (its done marker gone, as after an interrupted task): only it is submitted
   // again, and the merge is still bit-identical.
@@ -204,9 +202,7 @@ TEST(Slurm, TiledRenderMergedFromAJobArrayIsBitIdentical) {
   EXPECT_NE(c.out.find("(tasks 2)"), std::string::npos) << c.out;
   const Image again = readImage((dir / "tiled.exr").string());
   ASSERT_EQ(again.pixels.size(), whole.pixels.size());
-  EXPECT_EQ(
-      std::memcmp(again.pixels.data(), whole.pixels.data(), whole.pixels.size() * sizeof(float)),
-      0);
+  EXPECT_TRUE(bitIdentical(again, whole)) << differingValues(again, whole) << " values differ";
 }
 
 }  // namespace

@@ -376,6 +376,19 @@ nlohmann::json bumpyBallScene(int width, int height, int spp, const std::string&
          {"material", "ball"}}}}};
 }
 
+bool bitIdentical(const Image& a, const Image& b) {
+  return a.width == b.width && a.height == b.height && a.channels == b.channels &&
+         a.pixels.size() == b.pixels.size() &&
+         std::memcmp(a.pixels.data(), b.pixels.data(), a.pixels.size() * sizeof(float)) == 0;
+}
+
+size_t differingValues(const Image& a, const Image& b) {
+  size_t n = 0;
+  for (size_t i = 0; i < std::min(a.pixels.size(), b.pixels.size()); ++i)
+    n += std::memcmp(&a.pixels[i], &b.pixels[i], sizeof(float)) != 0;
+  return n;
+}
+
 RenderResult renderSceneJson(const nlohmann::json& scene, const TempDir& dir,
                              const SceneOverrides& overrides) {
   const std::string path = writeSceneFile(dir / "scene.json", scene);

@@ -143,6 +143,11 @@ struct RenderResult {
 RenderResult renderSceneJson(const nlohmann::json& scene, const TempDir& dir,
                              const SceneOverrides& overrides = {});
 
+// Same size, channels and pixel bytes (NaN == NaN, -0 != +0): truly bit-identical.
+bool bitIdentical(const Image& a, const Image& b);
+// How many pixel values differ in their bytes (over the common length).
+size_t differingValues(const Image& a, const Image& b);
+
 // Channel value by name; fails the test (and returns NaN) when the channel is missing.
 float channel(const Image& image, int x, int y, const std::string& name);
 
