@@ -47,6 +47,21 @@ struct RegressCommand {
 
 int mergeRegress(const RegressCommand& cmd);
 
+// The suite's cases that `filter` selects, in suite order; throws, listing the cases, when
+// it selects none.
+std::vector<const RegressionCase*> selectCases(const Suite& suite, const std::string& filter) {
+  std::vector<const RegressionCase*> selected;
+  for (const auto& c : suite.cases)
+    if (matchesFilter(c.name, filter)) selected.push_back(&c);
+  if (selected.empty()) {
+    std::string names;
+    for (const auto& c : suite.cases) names += (names.empty() ? "" : ", ") + c.name;
+    throw InputError("--filter '" + filter + "' matches no case of " + suite.path +
+                     " (cases: " + names + ")");
+  }
+  return selected;
+}
+
 // What a case's verdict depends on besides the code: its scene, files and settings (the
 // case hash) and its stored reference. A shard whose verdicts were made with other ones is
 // stale and is run again rather than merged.
@@ -76,6 +91,7 @@ std::vector<int> shardsToRun(const std::string& dir, int count,
                              const std::vector<const RegressionCase*>& selected,
                              const std::string& refsDir) {
   std::vector<int> todo = missingShards(dir, count);
+  const std::string build = buildIdentity();
   for (int i = 0; i < count; ++i) {
     if (std::find(todo.begin(), todo.end(), i) != todo.end()) continue;
     const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
@@ -87,7 +103,7 @@ std::vector<int> shardsToRun(const std::string& dir, int count,
       todo.push_back(i);
       continue;
     }
-    bool fresh = j.value("build", "") == buildIdentity() && j.contains("identity");
+    bool fresh = j.value("build", "") == build && j.contains("identity");
     for (size_t k = 0; fresh && k < selected.size(); ++k)
       if (Shard{i, count, true}.owns(k))
         fresh = j["identity"].value(selected[k]->name, "") == caseIdentity(*selected[k], refsDir);
@@ -175,15 +191,7 @@ int runRegress(RegressCommand cmd) {
     cmd.refsDir = (fs::path(cmd.suite).parent_path() / "references").string();
   if (cmd.refsDir.empty()) cmd.refsDir = "references";
 
-  std::vector<const RegressionCase*> selected;
-  for (const auto& c : suite.cases)
-    if (matchesFilter(c.name, cmd.filter)) selected.push_back(&c);
-  if (selected.empty()) {
-    std::string names;
-    for (const auto& c : suite.cases) names += (names.empty() ? "" : ", ") + c.name;
-    throw InputError("--filter '" + cmd.filter + "' matches no case of " + cmd.suite +
-                     " (cases: " + names + ")");
-  }
+  std::vector<const RegressionCase*> selected = selectCases(suite, cmd.filter);
   if (shard.active()) {
     std::vector<const RegressionCase*> mine;
     for (size_t i = 0; i < selected.size(); ++i)
@@ -329,14 +337,7 @@ int mergeRegress(const RegressCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
   const std::string dir = cmd.merge;
   const int count = shardCountIn(dir, "relief regress");
-  const std::vector<int> missing = missingShards(dir, count);
-  if (!missing.empty()) {
-    std::string list;
-    for (int i : missing) list += (list.empty() ? "" : ", ") + std::to_string(i);
-    throw InputError(dir + ": shards not finished: " + list + " of " + std::to_string(count) +
-                     " (run them with --shard I/" + std::to_string(count) +
-                     ", or the same --slurm command again)");
-  }
+  requireShardsDone(dir, count);
   std::vector<nlohmann::json> parts;
   for (int i = 0; i < count; ++i) {
     const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
@@ -349,18 +350,11 @@ int mergeRegress(const RegressCommand& cmd) {
   }
   const nlohmann::json& first = parts.front();
   const Suite suite = loadSuite(first.at("suite"));
-  {
-    std::vector<const RegressionCase*> selected;
-    for (const auto& c : suite.cases)
-      if (matchesFilter(c.name, first.at("filter"))) selected.push_back(&c);
-    const std::vector<int> stale = shardsToRun(dir, count, selected, first.at("refs"));
-    if (!stale.empty()) {
-      std::string list;
-      for (int i : stale) list += (list.empty() ? "" : ", ") + std::to_string(i);
-      throw InputError(dir + ": shards " + list + " of " + std::to_string(count) +
-                       " were run with another build, scene or reference; run them again");
-    }
-  }
+  const std::vector<const RegressionCase*> selected = selectCases(suite, first.at("filter"));
+  const std::vector<int> stale = shardsToRun(dir, count, selected, first.at("refs"));
+  if (!stale.empty())
+    throw InputError(dir + ": shards " + shardList(stale) + " of " + std::to_string(count) +
+                     " were run with another build, scene or reference; run them again");
   std::map<std::string, const nlohmann::json*> byName;
   double wall = 0;
   for (const auto& p : parts) {
@@ -370,12 +364,11 @@ int mergeRegress(const RegressCommand& cmd) {
     for (const auto& c : p.at("cases")) byName[c.at("name").get<std::string>()] = &c;
   }
   std::vector<CaseResult> results;
-  for (const auto& c : suite.cases) {
-    if (!matchesFilter(c.name, first.at("filter"))) continue;
-    auto it = byName.find(c.name);
+  for (const RegressionCase* c : selected) {
+    auto it = byName.find(c->name);
     if (it == byName.end())
-      throw InputError(dir + ": case " + c.name + " is in no shard's results");
-    results.push_back(caseResultFromJson(*it->second, &c));
+      throw InputError(dir + ": case " + c->name + " is in no shard's results");
+    results.push_back(caseResultFromJson(*it->second, c));
   }
   RunInfo run;
   run.suiteName = suite.name;
@@ -412,11 +405,7 @@ int submitRegress(const RegressCommand& cmd) {
   if (cmd.slurm.shards < 1) throw InputError("--shards must be at least 1");
   // Bad input fails here, not on a node.
   const Suite suite = loadSuite(cmd.suite);
-  std::vector<const RegressionCase*> selected;
-  for (const auto& c : suite.cases)
-    if (matchesFilter(c.name, cmd.filter)) selected.push_back(&c);
-  if (selected.empty())
-    throw InputError("--filter '" + cmd.filter + "' matches no case of " + cmd.suite);
+  const std::vector<const RegressionCase*> selected = selectCases(suite, cmd.filter);
   for (const RegressionCase* c : selected) c->load(c->seed);
   const std::string dir = fs::absolute(cmd.outDir).lexically_normal().string();
   checkWritableFolder(dir);

@@ -43,14 +43,15 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
   });
 }
 
-int runRender(const RenderCommand& cmdIn) {
-  if (cmdIn.slurm.enabled) return submitRender(cmdIn);
-  RenderCommand cmd = cmdIn;
+int runRender(const RenderCommand& cmd) {
+  if (cmd.slurm.enabled) return submitRender(cmd);
+  // A part (for relief merge): a crop, a band of rows (--tile, a crop the scene's height
+  // resolves) or a range of sample indices.
+  const bool part = !cmd.crop.empty() || !cmd.tile.empty() || !cmd.samples.empty();
   Shard tile;
   if (!cmd.tile.empty()) {
     if (!cmd.crop.empty()) throw InputError("--tile and --crop exclude each other");
     tile = parseShard(cmd.tile, "--tile");
-    cmd.crop = "tile";  // resolved once the scene's height is known
   }
   const auto wallStart = std::chrono::steady_clock::now();
   // Check the output before spending minutes rendering.
@@ -59,10 +60,10 @@ int runRender(const RenderCommand& cmdIn) {
     if (ext != ".exr" && ext != ".png" && ext != ".jpg" && ext != ".jpeg")
       throw InputError(cmd.output + ": unknown output format '" + ext +
                        "' (use .exr, .png or .jpg)");
-    if ((!cmd.crop.empty() || !cmd.samples.empty()) && ext != ".exr")
-      throw InputError(cmd.output + ": --crop and --samples write a part for relief merge, " +
-                       "which must be .exr (all channels and the metadata to merge)");
-    if ((!cmd.crop.empty() || !cmd.samples.empty()) && cmd.half)
+    if (part && ext != ".exr")
+      throw InputError(cmd.output + ": --crop, --tile and --samples write a part for relief " +
+                       "merge, which must be .exr (all channels and the metadata to merge)");
+    if (part && cmd.half)
       throw InputError(
           "--half: parts for relief merge are written in float, so they merge "
           "into exactly the pixels of a whole render");
@@ -70,7 +71,7 @@ int runRender(const RenderCommand& cmdIn) {
   // Parts are checked against the scene's size and spp once it is loaded.
   PixelRect crop;
   SampleRange samples;
-  if (!cmd.crop.empty() && cmd.tile.empty() && !parseCrop(cmd.crop, &crop))
+  if (!cmd.crop.empty() && !parseCrop(cmd.crop, &crop))
     throw InputError("--crop: expected X0,Y0,X1,Y1 (pixels x in [X0,X1), y in [Y0,Y1)), got '" +
                      cmd.crop + "'");
   if (!cmd.samples.empty() && !parseSampleRange(cmd.samples, &samples))
@@ -80,7 +81,6 @@ int runRender(const RenderCommand& cmdIn) {
   std::signal(SIGTERM, onSignal);
   Scene scene = cmd.scene.load();
   const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
-  const bool part = !cmd.crop.empty() || !cmd.samples.empty();
   if (cmd.crop.empty()) crop = {0, 0, width, height};
   if (!cmd.tile.empty()) {
     if (tile.count > height)
@@ -88,7 +88,6 @@ int runRender(const RenderCommand& cmdIn) {
                        std::to_string(height) + " rows");
     crop = {0, int(int64_t(height) * tile.index / tile.count), width,
             int(int64_t(height) * (tile.index + 1) / tile.count)};
-    cmd.crop = formatCrop(crop);
   }
   if (cmd.samples.empty()) samples = {0, spp};
   if (!PixelRect{0, 0, width, height}.contains(crop) || crop.empty())
@@ -201,7 +200,6 @@ int submitRender(const RenderCommand& cmd) {
     job.shardCommand.insert(job.shardCommand.end(), {"--threads", "{CPUS}"});
   job.mergeCommand = {selfExecutable(), "merge"};
   checkNoOtherSplit(parts, cmd.tiles);
-  std::error_code ec;
   for (int i = 0; i < cmd.tiles; ++i) {
     const std::string part = parts + "/part-" + std::to_string(i) + ".exr";
     job.mergeCommand.push_back(part);

@@ -519,14 +519,7 @@ int mergeStudy(const StudyCommand& cmd) {
   const StudyPlan plan = loadStudy(info.value("study", ""), info.value("quick", false));
   checkOrWriteFingerprint(plan, dir);
   const int count = shardCountIn(dir.string(), "relief study");
-  const std::vector<int> missing = missingShards(dir.string(), count);
-  if (!missing.empty()) {
-    std::string list;
-    for (int i : missing) list += (list.empty() ? "" : ", ") + std::to_string(i);
-    throw InputError(dir.string() + ": shards not finished: " + list + " of " +
-                     std::to_string(count) + " (run them with --shard I/" + std::to_string(count) +
-                     ", or the same --slurm command again)");
-  }
+  requireShardsDone(dir.string(), count);
   std::map<std::string, std::vector<std::string>> byKey;
   for (int i = 0; i < count; ++i) {
     ResultsFile part((dir / "shards" / ("results-" + Shard{i, count}.tag() + ".csv")).string());

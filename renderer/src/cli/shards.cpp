@@ -191,6 +191,18 @@ std::vector<int> missingShards(const std::string& dir, int count) {
   return missing;
 }
 
+std::string shardList(const std::vector<int>& indices) {
+  return joinInts(indices, ", ");
+}
+
+void requireShardsDone(const std::string& dir, int count) {
+  const std::vector<int> missing = missingShards(dir, count);
+  if (!missing.empty())
+    throw InputError(dir + ": shards not finished: " + shardList(missing) + " of " +
+                     std::to_string(count) + " (run them with --shard I/" + std::to_string(count) +
+                     ", or the same --slurm command again)");
+}
+
 void markShardDone(const std::string& dir, const Shard& shard) {
   std::error_code ec;
   fs::create_directories(fs::path(dir) / "shards", ec);

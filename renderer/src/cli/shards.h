@@ -29,6 +29,10 @@ Shard parseShard(const std::string& text, const std::string& flag = "--shard");
 
 // The shards whose completion marker DIR/shards/done-I-of-N is missing, in order.
 std::vector<int> missingShards(const std::string& dir, int count);
+// Throws, naming them, when shards of DIR have not finished (what a merge needs first).
+void requireShardsDone(const std::string& dir, int count);
+// "0, 2, 5": shard indices for messages.
+std::string shardList(const std::vector<int>& indices);
 // Writes the completion marker of `shard` (after its results are safely on disk), creating
 // DIR/shards/ when needed.
 void markShardDone(const std::string& dir, const Shard& shard);
