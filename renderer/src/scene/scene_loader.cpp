@@ -537,11 +537,17 @@ class Builder {
     if (!heightSpec.is_object())
       throw InputError(where + ".height: expected a file name or an object");
     heightSpec["scale"] = relief.value("scale", 1.0);
+    // Every method uses (h − midlevel)·scale: the height field applies it (textures.h).
+    if (relief.contains("midlevel")) {
+      if (!relief["midlevel"].is_number())
+        throw InputError(where + ".midlevel: expected a number, got " + relief["midlevel"].dump());
+      heightSpec["midlevel"] = relief["midlevel"];
+    }
     SceneResources& res = *scene_.resources;
     slot.height = res.height(heightSpec, where + ".height");
     // Per-method plugin options live in sub-objects: "bump": {"difference": "forward"}, ...
-    static const char* known[] = {"height",   "scale", "bump",   "normal", "normal_resolution",
-                                  "parallax", "pom",   "hybrid", "comment"};
+    static const char* known[] = {"height", "scale",    "midlevel", "bump",   "normal",
+                                  "normal_resolution", "parallax", "pom",    "hybrid", "comment"};
     for (auto it = relief.begin(); it != relief.end(); ++it)
       if (std::find_if(std::begin(known), std::end(known),
                        [&](const char* k) { return it.key() == k; }) == std::end(known))

@@ -387,6 +387,42 @@ class ImageHeight final : public KeyedHeightField {
   std::string key_;
 };
 
+// (h − midlevel)·scale: the field's values moved so that `midlevel` (in the field's own units,
+// before scale) is the base surface. Height maps from material libraries are authored around a
+// mid grey, and displacing them by h·s would lift the whole surface by the mean; Blender and
+// Cycles default to midlevel 0.5 for that reason. Gradients are unchanged.
+class MidlevelHeight final : public KeyedHeightField {
+ public:
+  MidlevelHeight(std::unique_ptr<HeightField> inner, float midlevel, float scale)
+      : inner_(std::move(inner)), offset_(midlevel * scale) {
+    description_ = std::string(inner_->describe()) + ", midlevel " + fmt(midlevel);
+    key_ = heightFieldCacheKey(*inner_) + "|midlevel|" + fmt(midlevel, 9);
+  }
+  float eval(const vec2& uv, const vec2& dx, const vec2& dy) const override {
+    return inner_->eval(uv, dx, dy) - offset_;
+  }
+  bool gradient(const vec2& uv, vec2* d) const override { return inner_->gradient(uv, d); }
+  bool evalWithGradient(const vec2& uv, const vec2& dx, const vec2& dy, float* h,
+                        vec2* dhduv) const override {
+    if (!inner_->evalWithGradient(uv, dx, dy, h, dhduv)) return false;
+    *h -= offset_;
+    return true;
+  }
+  float featureSize() const override { return inner_->featureSize(); }
+  bool range(float* lo, float* hi) const override {
+    if (!inner_->range(lo, hi)) return false;
+    *lo -= offset_;
+    *hi -= offset_;
+    return true;
+  }
+  std::string cacheKey() const override { return key_; }
+
+ private:
+  std::unique_ptr<HeightField> inner_;
+  float offset_;
+  std::string key_;
+};
+
 std::string resolveAgainst(const std::string& baseDir, const std::string& file) {
   std::filesystem::path p(file);
   if (p.is_absolute() || baseDir.empty()) return p.string();
@@ -442,7 +478,9 @@ std::unique_ptr<HeightField> makeHeightField(const json& spec, float scale,
                                              const std::string& baseDir, const std::string& where) {
   if (!std::isfinite(scale)) throw InputError(where + ": height scale must be finite");
   if (spec.is_string())
-    return makeImageHeight(nullptr, spec.get<std::string>(), scale, baseDir, where);
+    return std::make_unique<MidlevelHeight>(
+        makeImageHeight(nullptr, spec.get<std::string>(), scale, baseDir, where), kImageMidlevel,
+        scale);
   if (spec.is_number()) {
     const double v = spec.get<double>();
     if (!std::isfinite(v)) throw InputError(where + ": height value must be finite");
@@ -492,7 +530,10 @@ std::unique_ptr<HeightField> makeHeightField(const json& spec, float scale,
   } else {
     r.fail("unknown type '" + type + "' (use image, sines, bumps, noise or constant)");
   }
+  // Image heights are stored in [0, 1] around a mid grey; procedural ones are signed around 0.
+  const double midlevel = r.number("midlevel", type == "image" ? kImageMidlevel : 0.0);
   r.warnUnused();
+  if (midlevel != 0) field = std::make_unique<MidlevelHeight>(std::move(field), float(midlevel), s);
   return field;
 }
 

@@ -29,7 +29,11 @@ std::unique_ptr<Texture> makeImageTexture(const nlohmann::json& spec, bool srgb,
 // Relative file names are resolved against `baseDir`. Image specs also take "channel",
 // "uv_scale" and "interp": "bicubic" (default; OIIO's B-spline, smooth slopes) | "bilinear"
 // (interpolates texel values exactly, piecewise-constant slopes). An optional "scale" key in an
-// object spec multiplies `scale`. Unknown keys are warned about once.
+// object spec multiplies `scale`. "midlevel" m makes the field (h − m)·scale: the value that is
+// the base surface, in the field's own units — default kImageMidlevel (0.5) for images (authored
+// around a mid grey, as Blender and Cycles assume) and 0 for procedural fields (signed around 0).
+// Unknown keys are warned about once.
+constexpr double kImageMidlevel = 0.5;
 std::unique_ptr<HeightField> makeHeightField(const nlohmann::json& spec, float scale,
                                              const std::string& baseDir, const std::string& where);
 
