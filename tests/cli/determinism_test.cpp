@@ -32,7 +32,7 @@ TEST(Determinism, ThreadCountDoesNotChangeThePixels) {
   const Image again = renderDefault(dir, "again.exr", {"--threads", "2"});
   ASSERT_EQ(one.width, 48);
   ASSERT_EQ(one.height, 32);
-  ASSERT_EQ(one.channels.size(), 14u);
+  ASSERT_EQ(one.channels.size(), 14u + kSurfaceChannels.size());
   EXPECT_TRUE(bitIdentical(one, two))
       << differingValues(one, two) << " values differ between 1 and 2 threads";
   EXPECT_TRUE(bitIdentical(two, again))

@@ -44,7 +44,7 @@ TEST(CliSignal, SigtermWritesAPartialImageAndExits130) {
   const Image img = readImage(out);
   EXPECT_EQ(img.width, 640);
   EXPECT_EQ(img.height, 640);
-  EXPECT_EQ(img.channels.size(), 14u);
+  EXPECT_EQ(img.channels.size(), 14u + kSurfaceChannels.size());
   ASSERT_EQ(img.metadata.count("relief:partial"), 1u)
       << "the partial image must carry relief:partial";
   EXPECT_EQ(img.metadata.at("relief:partial"), "1");

@@ -225,6 +225,8 @@ int runCompare(const CompareCommand& cmd) {
         {"psnr", run.errors.psnr},
         {"silhouette_pixels", run.errors.silhouettePixels},
         {"silhouette_iou", run.errors.silhouetteIou},
+        {"coverage_pixels", run.errors.coveragePixels},
+        {"coverage_iou", run.errors.coverageIou},
         {"interior_rmse", run.errors.interiorRmse},
         {"interior_pixels", run.errors.interiorPixels},
         {"black_pixels", run.errors.blackPixels},

@@ -54,7 +54,8 @@ const std::vector<std::string> kColumns = {
     "resolution", "width", "height", "integrator", "seed", "render_s", "total_s", "rays_per_s",
     "triangles", "dicing_s", "bvh_s", "peak_memory_bytes", "process_peak_rss_bytes", "rmse",
     "relmse", "flip", "psnr", "silhouette_pixels", "silhouette_iou", "interior_rmse",
-    "interior_pixels", "image", "scene", "fix", "black_pixels", "nan_pixels", "energy"};
+    "interior_pixels", "image", "scene", "fix", "black_pixels", "nan_pixels", "energy",
+    "coverage_pixels", "coverage_iou"};
 // clang-format on
 
 std::atomic<bool> gCancel{false};
@@ -462,7 +463,9 @@ int runStudy(const StudyCommand& cmd) {
         {"fix", run.fix.value_or("")},
         {"black_pixels", std::to_string(e.blackPixels)},
         {"nan_pixels", std::to_string(e.nanPixels)},
-        {"energy", num(e.energy)}};
+        {"energy", num(e.energy)},
+        {"coverage_pixels", std::to_string(e.coveragePixels)},
+        {"coverage_iou", num(e.coverageIou)}};
     std::vector<std::string> cells;
     for (const auto& column : kColumns) cells.push_back(row.at(column));
     results.append(cells);

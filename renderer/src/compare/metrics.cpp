@@ -1,6 +1,6 @@
 // Whole-image, silhouette and interior errors, and the magma colour map for heat maps. The
 // interior mask is a Chebyshev dilation of the "unsafe" pixels (outlines of both images and
-// coverage disagreements), done as two 1D sliding-window passes so it costs O(pixels) for any
+// geometric mismatches), done as two 1D sliding-window passes so it costs O(pixels) for any
 // margin.
 #include "compare/metrics.h"
 
@@ -45,14 +45,57 @@ std::vector<uint8_t> coverage(const Image& image) {
   return covered;
 }
 
-std::vector<uint8_t> boundaryOf(const std::vector<uint8_t>& covered, int w, int h) {
+// What each pixel's centre sees (the renderer's kSurfaceChannels); `id` empty when the image
+// has none (an older render, a PNG): then coverage is all there is to compare.
+struct Surfaces {
+  std::vector<uint32_t> id;
+  std::vector<float> u, v, footprint;
+};
+
+Surfaces surfaces(const Image& image) {
+  Surfaces s;
+  const int ci = image.channelIndex("id"), cu = image.channelIndex("uv.U"),
+            cv = image.channelIndex("uv.V"), cf = image.channelIndex("footprint");
+  if (ci < 0 || cu < 0 || cv < 0 || cf < 0) return s;
+  const size_t n = size_t(image.width) * image.height, stride = image.channels.size();
+  s.id.resize(n);
+  s.u.resize(n);
+  s.v.resize(n);
+  s.footprint.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const float* p = &image.pixels[i * stride];
+    s.id[i] = p[ci] > 0 && std::isfinite(p[ci]) ? uint32_t(p[ci] + 0.5f) : 0u;
+    s.u[i] = p[cu];
+    s.v[i] = p[cv];
+    s.footprint[i] = std::isfinite(p[cf]) ? std::max(p[cf], 0.0f) : 0.0f;
+  }
+  return s;
+}
+
+// UV distance, with a difference of more than half a unit taken across a periodic seam (a UV
+// sphere's u = 0 | 1): no continuous chart puts nearby points that far apart.
+float uvDistance(float u0, float v0, float u1, float v1) {
+  auto wrapped = [](float d) {
+    d = std::abs(d);
+    return d > 0.5f ? std::abs(d - std::round(d)) : d;
+  };
+  return std::hypot(wrapped(u1 - u0), wrapped(v1 - v0));
+}
+
+// 1 where a pixel differs from a 4-neighbour in what its centre sees (the object, 0 for the
+// background), or without surface channels in coverage.
+std::vector<uint8_t> boundaryOf(const std::vector<uint8_t>& covered, const Surfaces& s, int w,
+                                int h) {
   std::vector<uint8_t> boundary(covered.size(), 0);
+  const bool ids = !s.id.empty();
+  auto differs = [&](size_t i, size_t j) {
+    return ids ? s.id[i] != s.id[j] : covered[i] != covered[j];
+  };
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t i = size_t(y) * w + x;
-      const uint8_t c = covered[i];
-      if ((x > 0 && covered[i - 1] != c) || (x + 1 < w && covered[i + 1] != c) ||
-          (y > 0 && covered[i - w] != c) || (y + 1 < h && covered[i + w] != c))
+      if ((x > 0 && differs(i, i - 1)) || (x + 1 < w && differs(i, i + 1)) ||
+          (y > 0 && differs(i, i - w)) || (y + 1 < h && differs(i, i + w)))
         boundary[i] = 1;
     }
   return boundary;
@@ -75,7 +118,29 @@ void dilateLine(const uint8_t* mask, uint8_t* out, int count, size_t step, int r
 }  // namespace
 
 std::vector<uint8_t> coverageBoundary(const Image& image) {
-  return boundaryOf(coverage(image), image.width, image.height);
+  return boundaryOf(coverage(image), surfaces(image), image.width, image.height);
+}
+
+std::vector<uint8_t> geometricMismatch(const Image& reference, const Image& test) {
+  checkSizes(reference, test, "geometricMismatch");
+  const std::vector<uint8_t> cr = coverage(reference), ct = coverage(test);
+  const Surfaces sr = surfaces(reference), st = surfaces(test);
+  const bool ids = !sr.id.empty() && !st.id.empty();
+  // With surface channels, coverage too comes from the centre ray (id 0): alpha is a mean of
+  // jittered samples, and at a few spp it flips at outline pixels from one seed to the next.
+  std::vector<uint8_t> mismatch(cr.size());
+  for (size_t i = 0; i < mismatch.size(); ++i) {
+    if (!ids) {
+      mismatch[i] = cr[i] != ct[i];
+      continue;
+    }
+    bool m = sr.id[i] != st.id[i];
+    if (!m && sr.id[i] != 0)
+      m = uvDistance(sr.u[i], sr.v[i], st.u[i], st.v[i]) >
+          std::max(sr.footprint[i], st.footprint[i]);
+    mismatch[i] = m;
+  }
+  return mismatch;
 }
 
 std::vector<uint8_t> interiorMask(const Image& reference, const Image& test, int silhouetteMargin) {
@@ -84,10 +149,10 @@ std::vector<uint8_t> interiorMask(const Image& reference, const Image& test, int
     throw std::invalid_argument("interiorMask: the silhouette margin must be >= 0, got " +
                                 std::to_string(silhouetteMargin));
   const int w = reference.width, h = reference.height;
-  const std::vector<uint8_t> cr = coverage(reference), ct = coverage(test);
-  const std::vector<uint8_t> br = boundaryOf(cr, w, h), bt = boundaryOf(ct, w, h);
-  std::vector<uint8_t> unsafe(cr.size());
-  for (size_t i = 0; i < unsafe.size(); ++i) unsafe[i] = br[i] || bt[i] || cr[i] != ct[i];
+  const std::vector<uint8_t> br = coverageBoundary(reference), bt = coverageBoundary(test);
+  const std::vector<uint8_t> mismatch = geometricMismatch(reference, test);
+  std::vector<uint8_t> unsafe(mismatch.size());
+  for (size_t i = 0; i < unsafe.size(); ++i) unsafe[i] = br[i] || bt[i] || mismatch[i];
   std::vector<uint8_t> rows(unsafe.size()), near(unsafe.size());
   for (int y = 0; y < h; ++y)
     dilateLine(&unsafe[size_t(y) * w], &rows[size_t(y) * w], w, 1, silhouetteMargin);
@@ -137,13 +202,21 @@ ImageErrors compareImages(const Image& reference, const Image& test, int silhoue
   e.flip = flip(reference, test).mean;
 
   const std::vector<uint8_t> covR = coverage(reference), covT = coverage(test);
-  int64_t both = 0, either = 0;
+  const std::vector<uint8_t> mismatch = geometricMismatch(reference, test);
+  const Surfaces surfR = surfaces(reference), surfT = surfaces(test);
+  const bool ids = !surfR.id.empty() && !surfT.id.empty();
+  int64_t both = 0, either = 0, seen = 0, same = 0;
   for (size_t i = 0; i < n; ++i) {
     both += covR[i] && covT[i];
     either += covR[i] || covT[i];
-    e.silhouettePixels += covR[i] != covT[i];
+    e.coveragePixels += covR[i] != covT[i];
+    e.silhouettePixels += mismatch[i];
+    const bool hitR = ids ? surfR.id[i] != 0 : covR[i], hitT = ids ? surfT.id[i] != 0 : covT[i];
+    seen += hitR || hitT;
+    same += hitR && hitT && !mismatch[i];
   }
-  e.silhouetteIou = either > 0 ? double(both) / double(either) : 1.0;
+  e.silhouetteIou = seen > 0 ? double(same) / double(seen) : 1.0;
+  e.coverageIou = either > 0 ? double(both) / double(either) : 1.0;
 
   double lumR = 0, lumT = 0;
   auto luminance = [](const float* p, const Rgb& c) {

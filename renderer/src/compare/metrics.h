@@ -21,13 +21,21 @@ struct ImageErrors {
   // give +inf, which JSON cannot hold, so it is capped at kPsnrCap.
   double psnr = 0;
   double flip = 0;  // mean LDR-FLIP at the default 67 pixels per degree
-  // Coverage: a pixel is covered when A >= 0.5; an image without an "A" channel counts as
-  // covered everywhere (as the comparison still draws it).
-  int64_t silhouettePixels = 0;  // pixels covered in exactly one of the two images
-  double silhouetteIou = 1;  // |covered_r ∩ covered_t| / |covered_r ∪ covered_t|, 1 if both empty
+  // Geometric mismatch (geometricMismatch below): a pixel whose visible surface differs from
+  // the reference's — against the background (coverage, A >= 0.5), another object, or the same
+  // object at a base-surface point farther away than the pixel's footprint. Outlines against
+  // the sky, against the floor, and tiles hiding each other at grazing views alike.
+  int64_t silhouettePixels = 0;  // mismatched pixels
+  // |seen in both and not mismatched| / |seen in either| (seen: the centre ray hits, or
+  // without surface channels A >= 0.5); 1 if both are empty.
+  double silhouetteIou = 1;
+  // The same against the background only (coverage alone), as relief measured before 0.2.
+  int64_t coveragePixels = 0;
+  double coverageIou = 1;
   // RMSE over R, G, B of the interior pixels only: farther than the margin (Chebyshev distance)
-  // from every coverage boundary of either image and from every pixel whose coverage differs.
-  // Uncovered background far from any outline counts as interior too. 0 when there is none.
+  // from every outline of either image (coverage or object changes between neighbours) and from
+  // every mismatched pixel. Uncovered background far from any outline counts as interior too.
+  // 0 when there is none.
   double interiorRmse = 0;
   int64_t interiorPixels = 0;
   // Failure counts. A black pixel is covered in both images, lit in the reference (luminance
@@ -47,9 +55,17 @@ constexpr double kPsnrCap = 100.0;  // dB
 // Throws std::invalid_argument when the sizes differ or R, G or B is missing.
 ImageErrors compareImages(const Image& reference, const Image& test, int silhouetteMargin = 2);
 
-// Pixels whose coverage differs in either image from a 4-neighbour's, on both sides of the
-// outline (row-major, width·height).
+// Pixels whose coverage, or the object their centre sees ("id"), differs from a 4-neighbour's,
+// on both sides of the outline (row-major, width·height).
 std::vector<uint8_t> coverageBoundary(const Image& image);
+
+// 1 where the two renders see different surfaces. When both carry the renderer's
+// kSurfaceChannels: their centre rays hit different objects (or one hits nothing), or the same
+// object at base-surface points more than max(footprint_r, footprint_t) apart in UV. Both
+// renders trace the same centre ray, so this compares geometry, not noise: renders that differ
+// only in seed or spp have none. Without those channels it is the coverage (A >= 0.5)
+// difference alone.
+std::vector<uint8_t> geometricMismatch(const Image& reference, const Image& test);
 
 // The interior mask compareImages measures interiorRmse over (1 = interior).
 std::vector<uint8_t> interiorMask(const Image& reference, const Image& test, int silhouetteMargin);

@@ -93,7 +93,8 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
   // Row labels, written sideways would need rotation: short words above each row instead.
   text(rowLabelW, row1 - 8, "FLIP error against the reference (0 = identical)", 15, grey);
   text(rowLabelW, row2 - 8,
-       "silhouette differences over the reference: magenta = reference only, cyan = method only",
+       "geometric mismatches over the reference: magenta = reference only, cyan = method only, "
+       "yellow = another surface",
        15, grey);
 
   for (int i = 0; i < n; ++i) {
@@ -114,16 +115,17 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
       text(x0 + w / 2, row1 + h / 2, "reference", 18, grey, false,
            OIIO::ImageBufAlgo::TextAlignX::Center);
     }
-    // Silhouette overlay: the reference, dimmed, with this method's coverage differences.
+    // Silhouette overlay: the reference, dimmed, with this method's geometric mismatches.
     OIIO::ImageBuf overlay = toDisplay(reference, 0.55f);
+    const std::vector<uint8_t> mismatch = geometricMismatch(reference, *c.image);
     int64_t differing = 0;
     for (int y = 0; y < reference.height; ++y)
       for (int x = 0; x < reference.width; ++x) {
-        const bool r = covered(reference, x, y), t = covered(*c.image, x, y);
-        if (r == t) continue;
+        if (!mismatch[size_t(y) * reference.width + x]) continue;
         ++differing;
-        const float magenta[3] = {1, 0, 0.85f}, cyan[3] = {0, 0.9f, 1};
-        overlay.setpixel(x, y, r ? magenta : cyan, 3);
+        const bool r = covered(reference, x, y), t = covered(*c.image, x, y);
+        const float magenta[3] = {1, 0, 0.85f}, cyan[3] = {0, 0.9f, 1}, yellow[3] = {1, 0.85f, 0};
+        overlay.setpixel(x, y, r == t ? yellow : r ? magenta : cyan, 3);
       }
     OIIO::ImageBufAlgo::paste(canvas, x0, row2, 0, 0, enlarged(overlay, zoom));
     text(x0 + 6, row2 + h + 18, std::to_string(differing) + " pixels differ", 15, grey);

@@ -18,6 +18,20 @@ struct RadianceSample {
   Color albedo{0};
 };
 
+// The surface a pixel's centre sees, traced once per pixel with no jitter: the same camera ray
+// in every render of a scene whatever the method, seed or spp, so two renders can be asked
+// whether they see the same surface there (compare/metrics.h, the geometric mismatch).
+struct SurfaceSample {
+  uint32_t id = 0;       // object (instance) index + 1; 0 where the ray escapes
+  vec2 uv{0};            // the base surface's (u, v) at the hit (diced meshes keep the base's)
+  float footprint = 0;   // the pixel's extent there in UV: max(|∂uv/∂x|, |∂uv/∂y|)
+};
+// Their EXR channels, after the film's: "id", "uv.U", "uv.V", "footprint" (always 32-bit float).
+inline const std::vector<std::string> kSurfaceChannels = {"id", "uv.U", "uv.V", "footprint"};
+inline bool isSurfaceChannel(const std::string& name) {
+  return name == "id" || name == "uv.U" || name == "uv.V" || name == "footprint";
+}
+
 // Pixels [x0, x1) × [y0, y1).
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
@@ -57,7 +71,8 @@ class Film {
  public:
   Film(int width, int height);
   void add(int x, int y, const RadianceSample& s);
-  // Channels: R G B A, N.X N.Y N.Z, Z, albedo.R/G/B, variance.R/G/B (variance of the mean).
+  // Channels: R G B A, N.X N.Y N.Z, Z, albedo.R/G/B, variance.R/G/B (variance of the mean);
+  // the renderer appends kSurfaceChannels.
   // With normalLength, one more: N.length = |Σ N| / n, which `relief merge` needs to add up
   // the normals of sample ranges exactly (N alone is the sum's direction only).
   Image finish(bool normalLength = false) const;

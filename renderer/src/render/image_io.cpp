@@ -62,6 +62,11 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
       OIIO::ImageSpec spec(w, h, int(nc),
                            options.halfFloat ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
       spec.channelnames = image.channels;
+      // Ids and UVs stay 32-bit: a half float holds integers only to 2048 and u = 4 to 1/256.
+      if (options.halfFloat)
+        for (const std::string& name : image.channels)
+          spec.channelformats.push_back(isSurfaceChannel(name) ? OIIO::TypeDesc::FLOAT
+                                                               : OIIO::TypeDesc::HALF);
       spec.x = image.originX;
       spec.y = image.originY;
       spec.full_x = spec.full_y = 0;

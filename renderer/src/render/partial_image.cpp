@@ -391,7 +391,7 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
       std::any_of(holders.begin(), holders.end(), [](uint16_t n) { return n > 1; });
 
   // How each channel combines (see the header).
-  enum Kind { kColour, kVariance, kAlpha, kDepth, kNormal, kWeighted };
+  enum Kind { kColour, kVariance, kAlpha, kDepth, kNormal, kWeighted, kSame };
   auto find = [&](const std::string& name) {
     const auto it = std::find(plan.channels.begin(), plan.channels.end(), name);
     return it == plan.channels.end() ? -1 : int(it - plan.channels.begin());
@@ -415,6 +415,7 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
     if (name == "A") kind[c] = kAlpha;
     if (name == "Z" && alpha >= 0) kind[c] = kDepth;
     if (normals && (name == "N.X" || name == "N.Y" || name == "N.Z")) kind[c] = kNormal;
+    if (isSurfaceChannel(name)) kind[c] = kSame;  // one centre ray, the same in every part
   }
 
   // In double, per combined pixel: the sample count, then one slot per channel (a colour's
@@ -481,6 +482,9 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
             case kWeighted:
               a[1 + c] += nb * v;
               break;
+            case kSame:
+              if (na == 0) a[1 + c] = v;
+              break;
           }
         }
         a[0] = na + nb;
@@ -514,6 +518,9 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
           case kAlpha:
           case kWeighted:
             px[c] = float(a[1 + c] * inv);
+            break;
+          case kSame:
+            px[c] = float(a[1 + c]);
             break;
         }
       }

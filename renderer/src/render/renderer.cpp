@@ -110,6 +110,7 @@ Image Renderer::render(RenderStats* stats) {
     }
   });
   Image image = film.finish(part);
+  addSurfaceChannels(rect, &image);
   if (!(rect == frame)) {
     image.originX = rect.x0;
     image.originY = rect.y0;
@@ -135,6 +136,45 @@ Image Renderer::render(RenderStats* stats) {
   }
   if (options_.cancel && options_.cancel->load()) image.metadata["relief:partial"] = "1";
   return image;
+}
+
+void Renderer::addSurfaceChannels(const PixelRect& rect, Image* image) const {
+  const size_t oldChannels = image->channels.size(), nc = oldChannels + kSurfaceChannels.size();
+  const size_t npix = size_t(rect.width()) * rect.height();
+  std::vector<float> pixels(npix * nc, 0.0f);
+  for (size_t i = 0; i < npix; ++i)
+    std::copy_n(&image->pixels[i * oldChannels], oldChannels, &pixels[i * nc]);
+  const int threads =
+      options_.threads > 0 ? options_.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(rect.y0, rect.y1, [&](int y) {
+      for (int x = rect.x0; x < rect.x1; ++x) {
+        float* out = &pixels[(size_t(y - rect.y0) * rect.width() + (x - rect.x0)) * nc];
+        const SurfaceSample s = surfaceAt(x, y);
+        out[oldChannels + 0] = float(s.id);
+        out[oldChannels + 1] = s.uv.x;
+        out[oldChannels + 2] = s.uv.y;
+        out[oldChannels + 3] = s.footprint;
+      }
+    });
+  });
+  image->pixels = std::move(pixels);
+  image->channels.insert(image->channels.end(), kSurfaceChannels.begin(), kSurfaceChannels.end());
+}
+
+SurfaceSample Renderer::surfaceAt(int x, int y) const {
+  SurfaceSample s;
+  const Ray ray = camera_.generate(float(x) + 0.5f, float(y) + 0.5f);
+  Hit hit;
+  if (!accel_->intersect(ray, &hit)) return s;
+  ShadingPoint sp;
+  geometry_->shadingPoint(hit, ray, &sp);
+  s.id = geometry_->records()[hit.record].objectId + 1;
+  if (sp.hasUV) s.uv = sp.uv;
+  if (sp.hasUV && sp.hasDifferentials)
+    s.footprint = std::max(glm::length(sp.duvdx()), glm::length(sp.duvdy()));
+  return s;
 }
 
 double Renderer::rawCameraRays(int spp, uint64_t* rays) {

@@ -44,6 +44,8 @@ class Renderer {
   // N.length (see Film::finish). Throws std::invalid_argument for a crop or sample range
   // outside the render (the CLI checks them first, with messages).
   Image render(RenderStats* stats);
+  // What the centre of pixel (x, y) sees (film.h, SurfaceSample).
+  SurfaceSample surfaceAt(int x, int y) const;
   // Raw Embree throughput: one rtcIntersect1 per camera sample, no shading (for bench).
   double rawCameraRays(int spp, uint64_t* rays);
 
@@ -55,6 +57,8 @@ class Renderer {
   size_t sceneBytes() const { return geometry_->meshBytes() + accel_->bytes(); }
 
  private:
+  // Appends the kSurfaceChannels of every pixel of `rect` to `image` (the film of `rect`).
+  void addSurfaceChannels(const PixelRect& rect, Image* image) const;
   template <class PerPixel>
   void forEachTile(const char* label, const PixelRect& rect, PerPixel&& perPixel);
 
