@@ -42,7 +42,8 @@ TEST(CliRender, DefaultSceneToExrHasAllChannelsAndSensibleAovs) {
   ASSERT_EQ(img.height, kHeight);
   const std::vector<std::string> expected = {
       "R", "G",        "B",        "A",        "N.X",        "N.Y",        "N.Z",
-      "Z", "albedo.R", "albedo.G", "albedo.B", "variance.R", "variance.G", "variance.B"};
+      "Z", "albedo.R", "albedo.G", "albedo.B", "variance.R", "variance.G", "variance.B",
+      "id", "uv.U",    "uv.V",     "footprint"};
   std::vector<std::string> sortedGot = img.channels, sortedWant = expected;
   std::sort(sortedGot.begin(), sortedGot.end());
   std::sort(sortedWant.begin(), sortedWant.end());
@@ -54,6 +55,7 @@ TEST(CliRender, DefaultSceneToExrHasAllChannelsAndSensibleAovs) {
     SCOPED_TRACE("corner (" + std::to_string(x) + ", " + std::to_string(y) + ")");
     EXPECT_EQ(channel(img, x, y, "A"), 0.0f);
     EXPECT_EQ(channel(img, x, y, "Z"), 0.0f);
+    EXPECT_EQ(channel(img, x, y, "id"), 0.0f);
     EXPECT_FLOAT_EQ(channel(img, x, y, "R"), 0.25f);
     EXPECT_FLOAT_EQ(channel(img, x, y, "G"), 0.3f);
     EXPECT_FLOAT_EQ(channel(img, x, y, "B"), 0.38f);
@@ -79,6 +81,12 @@ TEST(CliRender, DefaultSceneToExrHasAllChannelsAndSensibleAovs) {
   EXPECT_NEAR(channel(img, cx, fy, "N.Y"), 1.0f, 1e-4f);
   EXPECT_NEAR(channel(img, cx, fy, "albedo.R"), 0.6f, 1e-4f);
   EXPECT_NEAR(channel(img, cx, fy, "albedo.B"), 0.58f, 1e-4f);
+  // The centre rays: two objects, told apart, each seen with a positive UV footprint.
+  EXPECT_GT(channel(img, cx, cy, "id"), 0.0f);
+  EXPECT_GT(channel(img, cx, fy, "id"), 0.0f);
+  EXPECT_NE(channel(img, cx, cy, "id"), channel(img, cx, fy, "id"));
+  EXPECT_GT(channel(img, cx, cy, "footprint"), 0.0f);
+  EXPECT_GT(channel(img, cx, fy, "footprint"), 0.0f);
 
   // Every value is finite, radiance and variance are never negative, coverage is in [0, 1].
   const int a = img.channelIndex("A"), vr = img.channelIndex("variance.R");

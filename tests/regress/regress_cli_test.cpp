@@ -79,7 +79,11 @@ TEST_F(RegressCli, UpdateThenRunPassesAndWritesTheReport) {
   const json results = json::parse(readFileBytes(out() / "results.json"));
   EXPECT_EQ(results["cases"], 2);
   EXPECT_EQ(results["failed"], 0);
-  EXPECT_EQ(results["results"][0]["checks"].size(), 7u);
+  // finite, coverage, surface (the reference was made with the centre-ray channels), pixels,
+  // mean, tiles, noise, mean_tol.
+  EXPECT_EQ(results["results"][0]["checks"].size(), 8u);
+  EXPECT_EQ(results["results"][0]["figures"]["surface_mismatch_pixels"], 0);
+  EXPECT_GT(results["results"][0]["figures"]["surface_certain_pixels"], 0);
 
   // Two cases side by side: the same verdicts and figures (renders are deterministic).
   const ProcessResult parallel = runRelief(

@@ -71,6 +71,25 @@ CaseRender renderCase(const RegressionCase& c, uint32_t seed, const RenderOption
   return out;
 }
 
+// Copies the renderer's kSurfaceChannels of `from` (same size) after `to`'s own channels.
+void appendSurfaceChannels(const Image& from, Image* to) {
+  std::vector<int> src;
+  for (const std::string& name : kSurfaceChannels) {
+    src.push_back(from.channelIndex(name));
+    if (src.back() < 0) return;  // a render without them (none to keep)
+  }
+  const size_t oldChannels = to->channels.size(), nc = oldChannels + src.size();
+  const size_t npix = size_t(to->width) * to->height;
+  std::vector<float> pixels(npix * nc);
+  for (size_t i = 0; i < npix; ++i) {
+    std::copy_n(&to->pixels[i * oldChannels], oldChannels, &pixels[i * nc]);
+    for (size_t c = 0; c < src.size(); ++c)
+      pixels[i * nc + oldChannels + c] = from.pixels[i * from.channels.size() + size_t(src[c])];
+  }
+  to->pixels = std::move(pixels);
+  to->channels.insert(to->channels.end(), kSurfaceChannels.begin(), kSurfaceChannels.end());
+}
+
 ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& options,
                              const std::function<void(int)>& onReplica) {
   std::unique_lock<std::mutex> lock(gSetupMutex);
@@ -87,6 +106,7 @@ ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& optio
   std::vector<double> mean(count, 0.0), m2(count, 0.0);
   std::vector<double> renderTimes;
   std::vector<std::vector<float>> filmVariances;  // per replica, R G B interleaved
+  Image surfaces;
   for (int k = 0; k < K; ++k) {
     // Only the seed changes between replicas; the Renderer reads it at render time, so one
     // set-up serves all of them (tests/regress checks a replica against a fresh render).
@@ -112,6 +132,8 @@ ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& optio
           mean[j] += delta / (k + 1);
           m2[j] += delta * (v - mean[j]);
         }
+    // The centre-ray surface channels do not depend on the seed: keep the first replica's.
+    if (k == 0) surfaces = image;
     if (onReplica) onReplica(k);
   }
 
@@ -134,6 +156,7 @@ ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& optio
   }
   // As stored: the comparison must see the reference exactly as a later run reads it.
   roundToHalf(out.data.mean, kMeanChannels);
+  appendSurfaceChannels(surfaces, &out.data.mean);
   roundToHalf(out.data.variance, kVarianceChannels);
 
   // The noise figure: each replica's film / replica variance ratio, computed as a later render's

@@ -413,6 +413,7 @@ json caseResultToJson(const CaseResult& r) {
         {"size", {c.width, c.height}},
         {"nonfinite", {c.nonFinitePixels, c.firstNonFiniteX, c.firstNonFiniteY}},
         {"coverage", {c.coverageCertainPixels, c.coverageMismatchPixels}},
+        {"surface", {c.surfaceChecked, c.surfaceCertainPixels, c.surfaceMismatchPixels}},
         {"film_to_replica_variance", num(c.filmToReplicaVariance)},
         {"outlier_terms", c.outlierTerms},
         {"noise_ratio", num(c.noiseRatio)},
@@ -460,6 +461,11 @@ CaseResult caseResultFromJson(const json& j, const RegressionCase* spec) {
   c.firstNonFiniteY = cj["nonfinite"][2];
   c.coverageCertainPixels = cj["coverage"][0];
   c.coverageMismatchPixels = cj["coverage"][1];
+  if (cj.contains("surface")) {
+    c.surfaceChecked = cj["surface"][0];
+    c.surfaceCertainPixels = cj["surface"][1];
+    c.surfaceMismatchPixels = cj["surface"][2];
+  }
   c.filmToReplicaVariance = num(cj["film_to_replica_variance"]);
   c.outlierTerms = cj["outlier_terms"];
   c.noiseRatio = num(cj["noise_ratio"]);
@@ -529,6 +535,8 @@ json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results) {
           {"nonfinite_pixels", c.nonFinitePixels},
           {"coverage_certain_pixels", c.coverageCertainPixels},
           {"coverage_mismatch_pixels", c.coverageMismatchPixels},
+          {"surface_certain_pixels", c.surfaceCertainPixels},
+          {"surface_mismatch_pixels", c.surfaceMismatchPixels},
           {"pixel_critical", c.pixelCritical},
           {"pixels_failed", c.pixelsFailed},
           {"pixels_allowed", c.pixelsAllowed},

@@ -3,6 +3,8 @@
 // over those terms.
 #include "regress/statistics.h"
 
+#include "compare/metrics.h"
+
 #include <Imath/half.h>
 
 #include <algorithm>
@@ -204,6 +206,38 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
     c.summary = format("%lld of %lld pixels of certain coverage differ (allowed %lld)",
                        (long long)out.coverageMismatchPixels, (long long)out.coverageCertainPixels,
                        (long long)tol.coverageMismatches);
+    out.checks.push_back(c);
+  }
+
+  // surface ----------------------------------------------------------------------------------
+  // What each pixel's centre ray sees does not depend on the seed, so a render must see what the
+  // reference saw — another object there, or the same object shifted by more than a pixel
+  // footprint, is a geometric change even where both are covered (a moved object, a changed
+  // displacement). Only where the reference sees one object over the pixel's 3×3 neighbourhood:
+  // a tie at an outline may fall either way under a different compiler's rounding.
+  if (refMean.channelIndex("id") >= 0 && render.channelIndex("id") >= 0) {
+    out.surfaceChecked = true;
+    const int ri = refMean.channelIndex("id");
+    const std::vector<uint8_t> mismatch = geometricMismatch(refMean, render);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const float id = refMean.at(x, y, ri);
+        bool certain = true;
+        for (int dy = -1; dy <= 1 && certain; ++dy)
+          for (int dx = -1; dx <= 1 && certain; ++dx) {
+            const int nx = x + dx, ny = y + dy;
+            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+            certain = refMean.at(nx, ny, ri) == id;
+          }
+        if (!certain) continue;
+        ++out.surfaceCertainPixels;
+        out.surfaceMismatchPixels += mismatch[size_t(y) * w + x];
+      }
+    Check c{"surface", out.surfaceMismatchPixels <= tol.surfaceMismatches, true, ""};
+    c.summary = format(
+        "%lld of %lld pixels see another surface than the reference's (allowed %lld)",
+        (long long)out.surfaceMismatchPixels, (long long)out.surfaceCertainPixels,
+        (long long)tol.surfaceMismatches);
     out.checks.push_back(c);
   }
 

@@ -20,6 +20,12 @@
 //   coverage   where the reference's coverage is certain (A exactly 0 or 1 over the pixel's 3×3
 //              neighbourhood: all K·n samples of nine pixels agreed) the render's A is identical
 //              (hard; `coverage_mismatches` pixels may differ).
+//   surface    where the reference sees one object over a pixel's 3×3 neighbourhood, the
+//              render's centre ray sees the same surface (compare/metrics.h's geometric
+//              mismatch: the same object, within a pixel footprint in UV): an object moved or
+//              a displacement changed shows here even where coverage cannot see it (hard;
+//              `surface_mismatches` pixels may differ). Only when the reference was made with
+//              these channels (relief 0.2 on).
 //   pixels     per pixel and channel (R G B A): z = (T − R) / √(max(V_T, K·V_R) + V_R + f²),
 //              f = sigma_floor·max(|T|, |R|). max() is the guard against heavy tails: a firefly
 //              in the render raises its own V_T (a single outlier gives |z| ≈ 1), and a render
@@ -71,6 +77,7 @@ struct Tolerance {
   double meanTolerance = 0.02;  // mean_tol check: relative
   double noiseFactor = 1.5;     // noise check: allowed growth of the film / replica variance
   int64_t coverageMismatches = 0;
+  int64_t surfaceMismatches = 0;
   // Absolute mode (idiff's -fail, -failpercent, -hardfail).
   double fail = 1e-6, failPercent = 0, hardFail = std::numeric_limits<double>::infinity();
 };
@@ -99,6 +106,9 @@ struct Comparison {
   int64_t nonFinitePixels = 0;
   int firstNonFiniteX = -1, firstNonFiniteY = -1;
   int64_t coverageCertainPixels = 0, coverageMismatchPixels = 0;
+  // The "surface" check, when both carry the centre-ray channels (compare/metrics.h).
+  bool surfaceChecked = false;
+  int64_t surfaceCertainPixels = 0, surfaceMismatchPixels = 0;
 
   // Median over pixels of the film's variance estimate / the replicas' (the QMC gain the film
   // misses, ~3-8 here), and how many pixel terms were rare events (see "mean" above).

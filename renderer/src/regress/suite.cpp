@@ -30,7 +30,7 @@ const std::set<std::string> kCaseOnlyKeys = {"name",  "description", "comment", 
                                              "patch", "tolerance",   "perf_factor", "perf_slack"};
 const std::set<std::string> kToleranceKeys = {
     "mode",        "alpha",          "correction",   "pass_fraction",       "sigma_floor",
-    "tiles",       "mean_tolerance", "noise_factor", "coverage_mismatches", "fail",
+    "tiles",       "mean_tolerance", "noise_factor", "coverage_mismatches", "surface_mismatches", "fail",
     "failpercent", "hardfail",       "comment"};
 
 std::string joinKeys(const std::set<std::string>& keys) {
@@ -372,6 +372,8 @@ Tolerance parseTolerance(const json& j, const Tolerance& base, const std::string
   if (j.contains("noise_factor")) t.noiseFactor = numberIn(j, "noise_factor", 1, 1e6, where);
   if (j.contains("coverage_mismatches"))
     t.coverageMismatches = integerIn(j, "coverage_mismatches", 0, int64_t(1) << 40, where);
+  if (j.contains("surface_mismatches"))
+    t.surfaceMismatches = integerIn(j, "surface_mismatches", 0, int64_t(1) << 40, where);
   if (j.contains("fail")) t.fail = numberIn(j, "fail", 0, 1e30, where);
   if (j.contains("failpercent")) t.failPercent = numberIn(j, "failpercent", 0, 100, where);
   if (j.contains("hardfail")) t.hardFail = numberIn(j, "hardfail", 0, 1e30, where);
