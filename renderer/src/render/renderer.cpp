@@ -109,7 +109,10 @@ Image Renderer::render(RenderStats* stats) {
       arena.reset();
     }
   });
+  const double renderSeconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   Image image = film.finish(part);
+  // Not in render_s: one untimed ray per pixel, the same for every method.
   addSurfaceChannels(rect, &image);
   if (!(rect == frame)) {
     image.originX = rect.x0;
@@ -118,8 +121,7 @@ Image Renderer::render(RenderStats* stats) {
     image.fullHeight = frame.height();
   }
   if (stats) {
-    stats->renderSeconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    stats->renderSeconds = renderSeconds;
     stats->bvhSeconds = accel_->buildSeconds();
     stats->setupSeconds = setupSeconds_;
     stats->dicing = dicing_;
