@@ -278,6 +278,46 @@ double incompleteGammaQ(double a, double x) {
 // ---------------------------------------------------------------------------------------
 // Chi-square.
 
+PearsonTest pearsonChiSquare(const std::vector<double>& observed,
+                             const std::vector<double>& expected, double minExpected,
+                             double significance, int testCount) {
+  PearsonTest t;
+  // Pool the bins that expect too few samples for Pearson's approximation.
+  std::vector<size_t> order(expected.size());
+  for (size_t b = 0; b < order.size(); ++b) order[b] = b;
+  std::sort(order.begin(), order.end(),
+            [&](size_t x, size_t y) { return expected[x] < expected[y]; });
+  double pooledObs = 0, pooledExp = 0;
+  std::vector<std::pair<double, double>> terms;  // (observed, expected)
+  for (size_t b : order) {
+    if (expected[b] <= 0) {
+      if (observed[b] > 0) t.zeroExpectedHits += int(observed[b]);
+      continue;
+    }
+    if (expected[b] < minExpected) {
+      pooledObs += observed[b];
+      pooledExp += expected[b];
+    } else {
+      terms.emplace_back(observed[b], expected[b]);
+    }
+  }
+  if (pooledExp > 0) {
+    if (pooledExp >= minExpected || terms.empty()) {
+      terms.emplace_back(pooledObs, pooledExp);
+    } else {  // too little even pooled: fold into the smallest regular bin
+      terms.front().first += pooledObs;
+      terms.front().second += pooledExp;
+    }
+  }
+  for (const auto& [o, e] : terms) t.statistic += (o - e) * (o - e) / e;
+  t.degreesOfFreedom = int(terms.size()) - 1;
+  t.threshold = 1 - std::pow(1 - significance, 1.0 / std::max(testCount, 1));
+  t.pValue = t.degreesOfFreedom > 0 ? incompleteGammaQ(0.5 * t.degreesOfFreedom, 0.5 * t.statistic)
+                                    : (t.statistic < 1e-9 ? 1.0 : 0.0);
+  t.passed = t.zeroExpectedHits == 0 && t.degreesOfFreedom >= 0 && t.pValue > t.threshold;
+  return t;
+}
+
 ChiSquareResult chiSquareTest(const Bsdf& bsdf, const vec3& woWorld,
                               const ChiSquareOptions& options) {
   ChiSquareResult r;
@@ -313,40 +353,14 @@ ChiSquareResult chiSquareTest(const Bsdf& bsdf, const vec3& woWorld,
     expected[b] *= options.samples;
   }
 
-  // Pool the bins that expect too few samples for Pearson's approximation.
-  std::vector<int> order(bins.count());
-  for (int b = 0; b < bins.count(); ++b) order[b] = b;
-  std::sort(order.begin(), order.end(), [&](int x, int y) { return expected[x] < expected[y]; });
-  double pooledObs = 0, pooledExp = 0;
-  std::vector<std::pair<double, double>> terms;  // (observed, expected)
-  int zeroPdfHits = 0;
-  for (int b : order) {
-    if (expected[b] <= 0) {
-      if (observed[b] > 0) zeroPdfHits += int(observed[b]);
-      continue;
-    }
-    if (expected[b] < options.minExpected) {
-      pooledObs += observed[b];
-      pooledExp += expected[b];
-    } else {
-      terms.emplace_back(observed[b], expected[b]);
-    }
-  }
-  if (pooledExp > 0) {
-    if (pooledExp >= options.minExpected || terms.empty()) {
-      terms.emplace_back(pooledObs, pooledExp);
-    } else {  // too little even pooled: fold into the smallest regular bin
-      terms.front().first += pooledObs;
-      terms.front().second += pooledExp;
-    }
-  }
-  for (const auto& [o, e] : terms) r.statistic += (o - e) * (o - e) / e;
-  r.degreesOfFreedom = int(terms.size()) - 1;
-  r.threshold = 1 - std::pow(1 - options.significance, 1.0 / std::max(options.testCount, 1));
-  r.pValue = r.degreesOfFreedom > 0 ? incompleteGammaQ(0.5 * r.degreesOfFreedom, 0.5 * r.statistic)
-                                    : (r.statistic < 1e-9 ? 1.0 : 0.0);
-  r.passed =
-      r.badSamples == 0 && zeroPdfHits == 0 && r.degreesOfFreedom >= 0 && r.pValue > r.threshold;
+  const PearsonTest pearson = pearsonChiSquare(observed, expected, options.minExpected,
+                                               options.significance, options.testCount);
+  const int zeroPdfHits = pearson.zeroExpectedHits;
+  r.statistic = pearson.statistic;
+  r.degreesOfFreedom = pearson.degreesOfFreedom;
+  r.threshold = pearson.threshold;
+  r.pValue = pearson.pValue;
+  r.passed = r.badSamples == 0 && pearson.passed;
 
   std::ostringstream msg;
   msg << "chi2 = " << r.statistic << ", dof = " << r.degreesOfFreedom << ", p = " << r.pValue

@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "scene/resources.h"
 
@@ -121,6 +122,21 @@ struct ChiSquareResult {
 
 ChiSquareResult chiSquareTest(const Bsdf& bsdf, const vec3& woWorld,
                               const ChiSquareOptions& options = {});
+
+// Pearson's test of a histogram against expected counts (the part of chiSquareTest that
+// does not know where the samples came from, for other samplers: lights, say). Bins that
+// expect fewer than `minExpected` are pooled; counts in bins that expect nothing fail it.
+struct PearsonTest {
+  double statistic = 0;
+  int degreesOfFreedom = 0;
+  double pValue = 0;
+  double threshold = 0;      // the Šidák-corrected level the p-value must exceed
+  int zeroExpectedHits = 0;  // samples in bins whose expected count is 0
+  bool passed = false;
+};
+PearsonTest pearsonChiSquare(const std::vector<double>& observed,
+                             const std::vector<double>& expected, double minExpected,
+                             double significance, int testCount = 1);
 
 // Regularised upper incomplete gamma Q(a, x); the chi-square tail is Q(dof / 2, χ² / 2).
 double incompleteGammaQ(double a, double x);
