@@ -181,8 +181,10 @@ class MeshLight final : public Light {
   const Material* material_;
 };
 
-// Constant or lat-long environment. Lat-long: u = φ/2π (φ from +Z toward +X, rotated),
-// v = θ/π from +Y; importance sampled by luminance·sinθ.
+// Constant or lat-long environment. Lat-long as a panorama viewer shows it from inside:
+// v = θ/π from +Y (top row up), u = φ/2π with φ from +Z toward −X, so that facing −Z (u =
+// 0.5) with +Y up, u grows to the right (+X); then turned by `rotation` about +Y
+// (right-handed). Importance sampled by luminance·sinθ.
 class EnvironmentLight final : public Light {
  public:
   EnvironmentLight(const LightDesc& d, float sceneRadius)
@@ -252,24 +254,27 @@ class EnvironmentLight final : public Light {
   float pdf(const glm::vec3&, const glm::vec3& wi, float, const glm::vec3&) const override {
     if (pixels_.empty()) return 1 / (4 * kPi);
     const glm::vec2 uv = toUv(wi);
-    const float sinT = std::sin(uv.y * kPi);
-    if (sinT <= 0) return 0;
+    // sinθ straight from the direction: sin(acos(y)) loses digits near the poles, where it
+    // disagreed with the pdf sample() had returned, even gave 0 for a sampled direction.
+    const float sinT = std::sqrt(wi.x * wi.x + wi.z * wi.z) / glm::length(wi);
+    if (!(sinT > 0)) return 0;
     return dist_.pdf(uv) / (2 * kPi * kPi * sinT);
   }
   float power() const override { return 4 * kPi * kPi * sceneRadius_ * sceneRadius_ * avg_; }
   bool isEnvironment() const override { return true; }
 
  private:
+  // atan2(x, z) is the right-handed angle about +Y from +Z; the map's φ runs the other way.
   glm::vec2 toUv(const glm::vec3& d) const {
-    float phi = std::atan2(d.x, d.z) - rotation_;
+    float phi = rotation_ - std::atan2(d.x, d.z);
     phi -= 2 * kPi * std::floor(phi / (2 * kPi));
-    const float theta = std::acos(glm::clamp(d.y, -1.0f, 1.0f));
+    const float theta = std::atan2(std::sqrt(d.x * d.x + d.z * d.z), d.y);  // exact near poles
     return {glm::clamp(phi / (2 * kPi), 0.0f, 0x1.fffffep-1f),
             glm::clamp(theta / kPi, 0.0f, 0x1.fffffep-1f)};
   }
   glm::vec3 fromUv(const glm::vec2& uv) const {
-    const float phi = uv.x * 2 * kPi + rotation_, theta = uv.y * kPi;
-    return {std::sin(theta) * std::sin(phi), std::cos(theta), std::sin(theta) * std::cos(phi)};
+    const float angle = rotation_ - uv.x * 2 * kPi, theta = uv.y * kPi;
+    return {std::sin(theta) * std::sin(angle), std::cos(theta), std::sin(theta) * std::cos(angle)};
   }
   Color scale_;
   float sceneRadius_, rotation_ = 0, avg_ = 0;
