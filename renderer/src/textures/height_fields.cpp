@@ -26,6 +26,10 @@ namespace {
 
 constexpr float kTwoPi = 2.0f * kPi;
 
+bool isWhole(double v) {
+  return std::abs(v - std::round(v)) <= 1e-6 * std::max(1.0, std::abs(v));
+}
+
 std::string fmt(double v, int digits = 6) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
@@ -37,6 +41,7 @@ class KeyedHeightField : public HeightField {
  public:
   const char* describe() const override { return description_.c_str(); }
   virtual std::string cacheKey() const = 0;
+  virtual bool tilesUnitSquare() const = 0;  // see heightFieldTilesUnitSquare
 
  protected:
   std::string description_;
@@ -109,6 +114,7 @@ class ConstantHeight final : public KeyedHeightField {
   }
   // No features at all: any step resolves it; 1 keeps dicing from subdividing.
   float featureSize() const override { return 1.0f; }
+  bool tilesUnitSquare() const override { return true; }
   bool range(float* lo, float* hi) const override {
     *lo = *hi = h_;
     return true;
@@ -148,6 +154,7 @@ class SinesHeight final : public KeyedHeightField {
   // A·(1 − cos(π/8)) ≈ 8% of the amplitude and a central difference's slope error
   // (1 − sinc(2π/8)) ≈ 10%; finer steps only matter for exactness tests.
   float featureSize() const override { return 1.0f / (8.0f * k_); }
+  bool tilesUnitSquare() const override { return isWhole(k_); }
   bool range(float* lo, float* hi) const override {
     *hi = std::abs(amp_);
     *lo = -*hi;
@@ -196,6 +203,7 @@ class BumpsHeight final : public KeyedHeightField {
   // A cap is 2r/k ≈ 0.8/k across; 1/(16k) puts ~13 samples across it, enough to follow
   // its curvature away from the rim.
   float featureSize() const override { return 1.0f / (16.0f * k_); }
+  bool tilesUnitSquare() const override { return isWhole(k_); }
   bool range(float* lo, float* hi) const override {  // caps rise from 0 to A (or sink to it)
     *lo = std::min(0.0f, amp_);
     *hi = std::max(0.0f, amp_);
@@ -248,6 +256,7 @@ class NoiseHeight final : public KeyedHeightField {
   float featureSize() const override {
     return 1.0f / (8.0f * static_cast<float>(k_) * std::ldexp(1.0f, octaves_ - 1));
   }
+  bool tilesUnitSquare() const override { return true; }  // whole lattice periods
   bool range(float* lo, float* hi) const override {
     *lo = -bound_;
     *hi = bound_;
@@ -346,6 +355,10 @@ class ImageHeight final : public KeyedHeightField {
   }
   // One texel (after uv_scale).
   float featureSize() const override { return feature_; }
+  bool tilesUnitSquare() const override {
+    return lookup_.wrap == OIIO::TextureOpt::WrapPeriodic && isWhole(lookup_.uvScale.x) &&
+           isWhole(lookup_.uvScale.y);
+  }
   // The file's smallest and largest value in the channel, times the scale: read once, when
   // first asked (only parallax occlusion mapping asks).
   bool range(float* lo, float* hi) const override {
@@ -499,6 +512,11 @@ std::unique_ptr<HeightField> makeHeightField(const json& spec, float scale,
 std::string heightFieldCacheKey(const HeightField& height) {
   if (auto* keyed = dynamic_cast<const KeyedHeightField*>(&height)) return keyed->cacheKey();
   return height.describe();
+}
+
+bool heightFieldTilesUnitSquare(const HeightField& height) {
+  auto* keyed = dynamic_cast<const KeyedHeightField*>(&height);
+  return keyed && keyed->tilesUnitSquare();
 }
 
 }  // namespace relief

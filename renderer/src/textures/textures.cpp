@@ -205,6 +205,15 @@ vec2 parseUvScale(const json& spec, const std::string& where) {
   throw InputError(where + ": \"uv_scale\" must be a number or [su, sv], got " + s.dump());
 }
 
+vec2 parseUvOffset(const json& spec, const std::string& where) {
+  if (!spec.is_object() || !spec.contains("uv_offset")) return vec2(0.0f);
+  const json& s = spec["uv_offset"];
+  auto finite = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
+  if (s.is_array() && s.size() == 2 && finite(s[0]) && finite(s[1]))
+    return vec2(s[0].get<float>(), s[1].get<float>());
+  throw InputError(where + ": \"uv_offset\" must be [ou, ov], got " + s.dump());
+}
+
 class ConstantTexture final : public Texture {
  public:
   explicit ConstantTexture(const Color& c) : value_(c, 1.0f) {}
@@ -287,7 +296,7 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
   // would make bump mapping 1.7x faster (2.7x instead of 4.7x the cost of no relief) but
   // blurs grazing relief, the very region relief studies look at; we keep the quality.
   opt.anisotropic = 8;
-  const vec2 p = uv * uvScale, dx = duvdx * uvScale, dy = duvdy * uvScale;
+  const vec2 p = uv * uvScale + uvOffset, dx = duvdx * uvScale, dy = duvdy * uvScale;
   textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
                            opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du, dout_dv);
   // OIIO's derivatives are with respect to its (s, t) = uv · uvScale.
@@ -345,6 +354,7 @@ std::unique_ptr<Texture> makeImageTexture(const json& spec, bool srgb,
   }
   lookup.wrap = parseWrap(spec, where);
   lookup.uvScale = parseUvScale(spec, where);
+  lookup.uvOffset = parseUvOffset(spec, where);
   // Bilinear within a MIP level: it interpolates (texel centres return the stored
   // values). OIIO's bicubic is a B-spline, which would blur magnified colour detail.
   lookup.interpMode = TextureOpt::InterpBilinear;

@@ -13,7 +13,8 @@ namespace relief {
 std::unique_ptr<Texture> makeConstantTexture(const Color& value);
 
 // Opens an image texture. spec: {"texture": "file.png", "wrap": "periodic"|"clamp"|"black",
-// "channel": 0.. (pick one channel into RGB), "uv_scale": [su, sv]}. `srgb` decodes 8-bit
+// "channel": 0.. (pick one channel into RGB), "uv_scale": [su, sv], "uv_offset": [ou, ov]}: the
+// image is looked up at uv·uv_scale + uv_offset. `srgb` decodes 8-bit
 // sRGB to linear (colour textures); data textures (normals, roughness) read as stored.
 // Throws InputError naming `where` and the file when it is missing or unreadable.
 // Details: "wrap" also accepts "mirror"; with `srgb`, any integer-coded file (8/16-bit
@@ -49,6 +50,7 @@ struct ImageLookup {
   int wrap = 3;        // OIIO::TextureOpt::Wrap (3 = WrapPeriodic)
   int interpMode = 1;  // OIIO::TextureOpt::InterpMode (1 = bilinear, 3 = smart bicubic)
   vec2 uvScale{1.0f};  // multiplies uv and its derivatives
+  vec2 uvOffset{0.0f};  // added to uv · uvScale
 
   static ImageLookup open(const std::string& path, const std::string& where);
   // Writes `nchannels` floats to out; with dout_du/dout_dv, also the derivatives of the
@@ -74,5 +76,10 @@ std::string temporarySibling(const std::string& path);
 // A key that changes whenever the height field's values may change: describe() plus, for
 // image fields, the file's size and mtime. Used to name cached normal maps.
 std::string heightFieldCacheKey(const HeightField& height);
+
+// True when h(u + 1, v) = h(u, v + 1) = h(u, v) everywhere: procedural fields with a whole
+// frequency (noise always), constants, and periodic images with a whole uv_scale. False when
+// unknown (fields that are not the host's).
+bool heightFieldTilesUnitSquare(const HeightField& height);
 
 }  // namespace relief
