@@ -285,6 +285,17 @@ int appendVec3Accessor(tinygltf::Model& model, const std::vector<glm::vec3>& val
   return int(model.accessors.size() - 1);
 }
 
+int appendVec2Accessor(tinygltf::Model& model, const std::vector<glm::vec2>& values) {
+  tinygltf::Accessor accessor;
+  accessor.bufferView = appendView(model, values.data(), values.size() * sizeof(glm::vec2),
+                                   TINYGLTF_TARGET_ARRAY_BUFFER);
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.type = TINYGLTF_TYPE_VEC2;
+  accessor.count = values.size();
+  model.accessors.push_back(accessor);
+  return int(model.accessors.size() - 1);
+}
+
 }  // namespace
 
 void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
@@ -298,6 +309,7 @@ void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   primitive.attributes["POSITION"] = appendVec3Accessor(model, mesh.positions);
   if (!mesh.normals.empty())
     primitive.attributes["NORMAL"] = appendVec3Accessor(model, mesh.normals);
+  if (!mesh.uvs.empty()) primitive.attributes["TEXCOORD_0"] = appendVec2Accessor(model, mesh.uvs);
   tinygltf::Accessor indices;
   indices.bufferView =
       appendView(model, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),
@@ -312,12 +324,17 @@ void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   gltfMesh.name = "test mesh";
   gltfMesh.primitives.push_back(primitive);
   model.meshes.push_back(gltfMesh);
-  tinygltf::Node node;
-  node.mesh = 0;
-  node.name = "test node";
-  model.nodes.push_back(node);
   tinygltf::Scene scene;
-  scene.nodes = {0};
+  const std::vector<glm::mat4> matrices =
+      mesh.nodes.empty() ? std::vector<glm::mat4>{glm::mat4(1)} : mesh.nodes;
+  for (const glm::mat4& m : matrices) {
+    tinygltf::Node node;
+    node.mesh = 0;
+    node.name = "test node " + std::to_string(model.nodes.size());
+    if (m != glm::mat4(1)) node.matrix.assign(&m[0][0], &m[0][0] + 16);
+    scene.nodes.push_back(int(model.nodes.size()));
+    model.nodes.push_back(node);
+  }
   model.scenes.push_back(scene);
   model.defaultScene = 0;
 

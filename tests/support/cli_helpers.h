@@ -113,10 +113,12 @@ ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeco
 struct GltfMeshData {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;  // empty or one per position
+  std::vector<glm::vec2> uvs;      // empty or one per position (TEXCOORD_0)
   std::vector<uint32_t> indices;
+  std::vector<glm::mat4> nodes;  // one node per matrix, all drawing the mesh; empty: one, identity
 };
 
-// One mesh, one node, no camera, no lights, no material. `binary` selects .glb; a .gltf
+// One mesh, its node(s), no camera, no lights, no material. `binary` selects .glb; a .gltf
 // gets its buffer embedded as a data: URI, so the file stands alone. Fails the calling test
 // (gtest ADD_FAILURE) when tinygltf cannot write it.
 void writeGltf(const std::filesystem::path& file, const GltfMeshData& mesh, bool binary);

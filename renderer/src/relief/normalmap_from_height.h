@@ -17,6 +17,14 @@
 // A row step up the image is Δv = −1/Hpx, so ΔⱼH ≈ −(2/Hpx)·H_v and Ny ∝ +a·(2/Hpx)·H_v,
 // which equals +s·H_v/Lv for a = s·Hpx/(2·Lv): the same `a` when texels are square on the
 // surface (W/Lu = Hpx/Lv); otherwise a single `a` can only match one direction.
+//
+// The error on stretched UVs. `--relief normal` with "normal_map": "image-space" uses this
+// formula with Lu = Lv = sqrt(world area / UV area) of the material's meshes, so its slopes are
+// Lu_true / L times too strong along u and Lv_true / L along v, and where Lu, Lv vary over the
+// mesh no single `a` is right: on a UV sphere (Lu = 2πR·sinθ, Lv = πR, L = 2√π·R) 1.77·sinθ
+// along u (1.77x at the equator, fading toward the poles) and 0.89x along v; on a 2×1 plane
+// with UVs over [0,1]², 1.41x along u and 0.71x along v. The default, "mesh", bakes against
+// each mesh instead (relief/mesh_normal_map.h).
 #pragma once
 #include <OpenImageIO/imagebuf.h>
 #include <relief/plugin.h>

@@ -526,6 +526,8 @@ class Builder {
       slot.reliefSpec = relief;
       applyRelief(slot, spec, relief, wheres_[i] + ".relief");
     }
+    for (auto& slot : extraSlots_) scene_.materials.push_back(std::move(slot));
+    extraSlots_.clear();
   }
 
   void applyRelief(MaterialSlot& slot, const json& baseSpec, const json& relief,
@@ -540,13 +542,15 @@ class Builder {
     SceneResources& res = *scene_.resources;
     slot.height = res.height(heightSpec, where + ".height");
     // Per-method plugin options live in sub-objects: "bump": {"difference": "forward"}, ...
-    static const char* known[] = {"height",   "scale", "bump",   "normal", "normal_resolution",
-                                  "parallax", "pom",   "hybrid", "comment"};
+    static const char* known[] = {"height",     "scale",    "bump", "normal", "normal_resolution",
+                                  "normal_map", "parallax", "pom",  "hybrid", "comment"};
     for (auto it = relief.begin(); it != relief.end(); ++it)
       if (std::find_if(std::begin(known), std::end(known),
                        [&](const char* k) { return it.key() == k; }) == std::end(known))
         warnOnce(where + ": unknown relief key '" + it.key() + "'");
     const json& options = relief;
+    // Checked whatever the method, so a misspelt source fails every render alike.
+    const NormalMapSource normalSource = normalMapSourceOf(relief, where);
     switch (scene_.render.relief) {
       case ReliefMethod::None:
       case ReliefMethod::Displacement:  // geometry carries the relief; shading is the base's
@@ -571,11 +575,82 @@ class Builder {
         return;
       }
       case ReliefMethod::Normal: {
+        if (normalSource == NormalMapSource::Mesh) {
+          applyMeshNormalMaps(int(&slot - scene_.materials.data()), baseSpec, options, where);
+          return;
+        }
         json wrapper =
             normalMapSpecFromHeight(*slot.height, options, worldLengthPerUv(slot), where);
         wrapper["material"] = baseSpec;
-        slot.shaded = res.material(wrapper, where + " (normal)");
+        slot.shaded = res.material(wrapper, where + " (normal, image-space)");
         return;
+      }
+    }
+  }
+
+  // "normal_map": "mesh": one map per mesh that uses material `index`, baked against it. The
+  // first mesh keeps the slot; each further one gets a copy of the slot with its own map
+  // (added after every material is resolved, so slot references stay valid). Instances of a
+  // mesh whose transforms differ by more than a rotation and a translation (a scale, a shear,
+  // a mirror) see different slopes, so the mesh is copied per such transform.
+  void applyMeshNormalMaps(int index, const json& baseSpec, const json& options,
+                           const std::string& where) {
+    SceneResources& res = *scene_.resources;
+    const HeightField& height = *scene_.materials[index].height;
+    bool slotTaken = false;
+    const size_t meshCount = scene_.meshes.size();
+    for (size_t mi = 0; mi < meshCount; ++mi) {
+      if (scene_.meshes[mi].material != index) continue;
+      struct Group {
+        glm::mat3 metric;
+        bool mirrored;
+        std::vector<size_t> instances;
+      };
+      std::vector<Group> groups;
+      for (size_t ii = 0; ii < scene_.instances.size(); ++ii) {
+        if (scene_.instances[ii].mesh != mi) continue;
+        const glm::mat3 linear(scene_.instances[ii].toWorld);
+        const glm::mat3 metric = glm::transpose(linear) * linear;
+        const bool mirrored = glm::determinant(linear) < 0;
+        auto same = [&](const Group& g) {
+          float diff = 0, size = 0;
+          for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r) {
+              diff = std::max(diff, std::abs(metric[c][r] - g.metric[c][r]));
+              size = std::max(size, std::abs(g.metric[c][r]));
+            }
+          return g.mirrored == mirrored && diff <= 1e-5f * size;
+        };
+        auto it = std::find_if(groups.begin(), groups.end(), same);
+        if (it == groups.end()) {
+          groups.push_back(Group{metric, mirrored, {}});
+          it = groups.end() - 1;
+        }
+        it->instances.push_back(ii);
+      }
+      for (size_t g = 0; g < groups.size(); ++g) {
+        uint32_t target = uint32_t(mi);
+        if (g > 0) {
+          Mesh copy = scene_.meshes[mi];
+          scene_.meshes.push_back(std::move(copy));
+          target = uint32_t(scene_.meshes.size() - 1);
+          for (size_t ii : groups[g].instances) scene_.instances[ii].mesh = target;
+        }
+        const Mesh& mesh = scene_.meshes[target];
+        json wrapper = meshNormalMapSpec(height, options, mesh,
+                                         scene_.instances[groups[g].instances[0]].toWorld, where);
+        wrapper["material"] = baseSpec;
+        const Material* shaded = res.material(wrapper, where + " (normal, " + mesh.name + ")");
+        if (!slotTaken) {
+          scene_.materials[index].shaded = shaded;
+          slotTaken = true;
+          continue;
+        }
+        MaterialSlot variant = scene_.materials[index];
+        variant.name += " [" + mesh.name + "]";
+        variant.shaded = shaded;
+        scene_.meshes[target].material = int(scene_.materials.size() + extraSlots_.size());
+        extraSlots_.push_back(std::move(variant));
       }
     }
   }
@@ -607,6 +682,7 @@ class Builder {
   std::map<std::string, int> slotByName_;
   std::vector<json> specs_;
   std::vector<std::string> wheres_;
+  std::vector<MaterialSlot> extraSlots_;  // per-mesh variants of a slot (normal maps)
   int gltfCount_ = 0;
 };
 
