@@ -289,6 +289,35 @@ TEST_F(MeshNormalMapTest, RepeatedUvsShareOneTile) {
   EXPECT_EQ(layout.height, 256);
 }
 
+// The same plane with a height that does not repeat over the unit square (frequency 2.25): the
+// map covers the UVs' whole box, [0, 4]², looked up through uv_scale and uv_offset.
+TEST_F(MeshNormalMapTest, UnrepeatedHeightCoversTheUvBox) {
+  const json plane = {{"type", "plane"}, {"size", {8, 8}}, {"uv_scale", {4, 4}}};
+  const json sines = {{"type", "sines"}, {"frequency", 2.25}};
+  const json scene = reliefScene(sines, 0.05, plane);
+  const std::vector<Sample> mesh = sampleNormals(scene, scene, 3000, [](vec2 uv) {
+    return uv.x > 0.02f && uv.y > 0.02f && uv.x < 3.98f && uv.y < 3.98f;
+  });
+  const Agreement agree = agreementOf(mesh);
+  double steepest = 0;
+  for (const auto& s : mesh) steepest = std::max(steepest, angleDegrees(s.bump, vec3(0, 0, 1)));
+  std::printf(
+      "uv_scale 4 plane, height of frequency 2.25: %zu points (slopes up to %.1f deg), "
+      "mean %.3f deg max %.2f\n",
+      agree.points, steepest, agree.meanDeg, agree.maxDeg);
+  EXPECT_GT(steepest, 10.0);
+  EXPECT_LT(agree.meanDeg, 1.0);
+
+  const Scene loaded = load(scene, ReliefMethod::Normal);
+  const MeshNormalMapLayout layout =
+      meshNormalMapLayout(makePlane(plane, "plane"), *loaded.materials[0].height, 64);
+  EXPECT_EQ(layout.kind, MeshNormalMapLayout::Kind::Box);
+  EXPECT_EQ(layout.origin, vec2(0));
+  EXPECT_EQ(layout.extent, vec2(4));
+  EXPECT_EQ(layout.width, 256);
+  EXPECT_EQ(layout.height, 256);
+}
+
 // One glTF mesh drawn by three nodes: as is, scaled by 2 and turned 90° and moved. Slopes
 // h_u / |∂P/∂u| halve on the scaled one, so it needs its own map; the turned one does not.
 TEST_F(MeshNormalMapTest, InstancesWithAnotherScaleGetTheirOwnMap) {

@@ -277,6 +277,48 @@ void expectInputError(const json& spec, const std::string& mustMention) {
   }
 }
 
+// Whether a field repeats over the unit square (normal maps bake one tile for planes then):
+// checked against the values themselves, one period over in u and in v.
+TEST(HeightFieldSpecs, TilesUnitSquareWhenTheValuesRepeat) {
+  std::vector<float> values(16 * 8);
+  for (size_t i = 0; i < values.size(); ++i) values[i] = float((i * 37) % 11) / 10.0f;
+  test::writeImage(test::scratchPath("tiles_check.exr"), 16, 8, 1, values, OIIO::TypeFloat);
+  auto repeats = [](const HeightField& h) {
+    for (vec2 uv : {vec2(0.13f, 0.71f), vec2(0.52f, 0.08f), vec2(0.91f, 0.44f)})
+      if (std::abs(h.eval(uv + vec2(1, 0), kPoint, kPoint) - h.eval(uv, kPoint, kPoint)) > 1e-4f ||
+          std::abs(h.eval(uv + vec2(0, 1), kPoint, kPoint) - h.eval(uv, kPoint, kPoint)) > 1e-4f)
+        return false;
+    return true;
+  };
+  const json image = {{"type", "image"}, {"file", "tiles_check.exr"}};
+  auto with = [&](const json& extra) {
+    json spec = image;
+    spec.update(extra);
+    return spec;
+  };
+  struct Case {
+    json spec;
+    bool tiles;
+  };
+  const Case cases[] = {
+      {json{{"type", "sines"}, {"frequency", 3}}, true},
+      {json{{"type", "sines"}, {"frequency", 2.25}}, false},
+      {json{{"type", "bumps"}, {"frequency", 5}}, true},
+      {json{{"type", "bumps"}, {"frequency", 4.5}}, false},
+      {json{{"type", "noise"}, {"frequency", 3}}, true},
+      {json{{"type", "constant"}, {"value", 0.3}}, true},
+      {image, true},
+      {with({{"uv_scale", {2, 3}}}), true},
+      {with({{"uv_scale", {1.5, 1}}}), false},
+      {with({{"wrap", "clamp"}}), false},
+  };
+  for (const Case& c : cases) {
+    const auto h = make(c.spec);
+    EXPECT_EQ(heightFieldTilesUnitSquare(*h), c.tiles) << c.spec.dump();
+    EXPECT_EQ(repeats(*h), c.tiles) << c.spec.dump();  // the answer is the values' own
+  }
+}
+
 TEST(HeightFieldSpecs, BadSpecsThrowInputErrorNamingWhere) {
   expectInputError(json{{"type", "wobbles"}}, "wobbles");
   expectInputError(json{{"type", "sines"}, {"frequency", -2}}, "frequency");

@@ -180,6 +180,25 @@ TEST(ImageTexture, UvScaleMultipliesCoordinatesAndFootprint) {
   EXPECT_THROW(makeImageTexture(json{{"uv_scale", "big"}}, false, path, "test"), InputError);
 }
 
+TEST(ImageTexture, UvOffsetShiftsCoordinatesAfterTheScale) {
+  const int w = 64;
+  const std::string path = writeChecker("checker_offset.png", w);
+  auto plain = makeImageTexture(json::object(), false, path, "test");
+  auto moved = makeImageTexture(json{{"uv_scale", {2.0, 3.0}}, {"uv_offset", {0.25, -0.5}}}, false,
+                                path, "test");
+  for (vec2 uv : {vec2(0.1f, 0.2f), vec2(0.37f, 0.81f), vec2(0.9f, 0.05f)}) {
+    const vec2 dx(0.01f, 0.002f), dy(-0.001f, 0.012f), s(2, 3), o(0.25f, -0.5f);
+    EXPECT_NEAR(moved->eval(uv, dx, dy).r, plain->eval(uv * s + o, dx * s, dy * s).r, 1e-6f);
+  }
+  // One texel over (the checker alternates per texel): the other colour.
+  auto shifted = makeImageTexture(json{{"uv_offset", {1.0 / w, 0.0}}}, false, path, "test");
+  const vec2 centre(0.5f / w, 0.5f / w);
+  EXPECT_NEAR(shifted->eval(centre, kPoint, kPoint).r,
+              plain->eval(centre + vec2(1.0f / w, 0), kPoint, kPoint).r, 1e-6f);
+  EXPECT_NE(shifted->eval(centre, kPoint, kPoint).r, plain->eval(centre, kPoint, kPoint).r);
+  EXPECT_THROW(makeImageTexture(json{{"uv_offset", 0.5}}, false, path, "test"), InputError);
+}
+
 TEST(ImageTexture, MissingFileThrowsInputErrorNamingWhereAndPath) {
   const std::string path = scratchPath("does_not_exist.png");
   try {
