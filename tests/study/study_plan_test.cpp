@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <glm/glm.hpp>
+#include <map>
 #include <set>
 
 #include "core/error.h"
@@ -241,6 +242,52 @@ TEST_F(StudyPlanTest, BadStudiesNameTheFileAndTheProblem) {
   writeSceneFile(dir_ / "flat.json", json{{"objects", {{{"type", "plane"}}}}});
   const std::string flat = message({{"scene", "flat.json"}});
   EXPECT_NE(flat.find("no material has a \"relief\""), std::string::npos) << flat;
+}
+
+// The warm-up that pays a run's one-off costs (a normal map's bake) before it is timed must
+// run again when a fix changes the scene: two fixes of normal mapping bake two maps.
+TEST(StudyRunKeys, WarmUpKeySeparatesFixesAndScenesButNotSpp) {
+  StudyPlan plan;
+  plan.scenes.resize(1);
+  StudyRun a;
+  a.method = "normal";
+  a.spp = 4;
+  a.fix = "mesh";
+  StudyRun b = a;
+  b.fix = "image-space";
+  StudyRun c = a;
+  c.spp = 64;
+  StudyRun d = a;
+  d.amplitude = 2;
+  StudyRun e = a;
+  e.fix.reset();
+  EXPECT_NE(a.warmUpKey(plan), b.warmUpKey(plan));
+  EXPECT_EQ(a.warmUpKey(plan), c.warmUpKey(plan));
+  EXPECT_NE(a.warmUpKey(plan), d.warmUpKey(plan));
+  EXPECT_NE(a.warmUpKey(plan), e.warmUpKey(plan));
+}
+
+// The shipped bump-vs-displacement study runs normal mapping twice, with its per-mesh map and
+// with the slides' image-space one, each a series of its own (method "normal", fix "mesh" or
+// "image-space"); every other method once, at every amplitude and elevation.
+TEST(ShippedStudies, BumpVsDisplacementRunsBothNormalMaps) {
+  for (bool quick : {false, true}) {
+    const StudyPlan plan = loadStudy(sourcePath("scenes/studies/bump-vs-displacement.json"), quick);
+    const size_t settings = quick ? 2 * 2 : 5 * 5;
+    std::map<std::string, size_t> series;
+    for (const auto& run : plan.runs) {
+      ++series[run.method + (run.fix ? " [" + *run.fix + "]" : "")];
+      if (!run.fix) continue;
+      const json scene = runScene(plan, run, false);
+      EXPECT_EQ(scene["materials"]["ball"]["relief"]["normal_map"], *run.fix);
+      EXPECT_EQ(scene["materials"]["floor"]["relief"]["normal_map"], *run.fix);
+    }
+    EXPECT_EQ(series["normal [mesh]"], settings) << quick;
+    EXPECT_EQ(series["normal [image-space]"], settings) << quick;
+    EXPECT_EQ(series.count("normal"), 0u) << quick;
+    EXPECT_EQ(series["bump"], settings) << quick;
+    EXPECT_EQ(plan.runs.size(), settings * (quick ? 4 : 8)) << quick;
+  }
 }
 
 }  // namespace

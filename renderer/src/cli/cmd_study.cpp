@@ -361,7 +361,7 @@ int runStudy(const StudyCommand& cmd) {
   size_t rendered = 0;
   std::string referenceKey;
   Image reference;
-  std::set<std::string> warmed;  // method|scene variant pairs whose one-off costs are paid
+  std::set<std::string> warmed;  // StudyRun::warmUpKey values whose one-off costs are paid
   bool interrupted = false;
   for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
     if (!mine[runIndex]) continue;
@@ -404,7 +404,7 @@ int runStudy(const StudyCommand& cmd) {
     // One-off costs are kept out of the rows: normal mapping's map is baked once per height
     // and cached on disk, and a texture's first use reads it and builds its MIP levels. A
     // tiny untimed render per method and scene variant pays them before the timed run.
-    if (warmed.insert(run.method + "|" + sceneKey).second) {
+    if (warmed.insert(run.warmUpKey(plan)).second) {
       SceneOverrides tiny = ov;
       tiny.width = 32;
       tiny.height = 32;

@@ -250,6 +250,10 @@ std::string StudyRun::key(const StudyPlan& plan) const {
   return k + "_" + sceneKey(plan);
 }
 
+std::string StudyRun::warmUpKey(const StudyPlan& plan) const {
+  return method + "|" + fix.value_or("") + "|" + sceneKey(plan);
+}
+
 json StudyPlan::fingerprint() const {
   json sceneList = json::array();
   // Canonical paths: a study named by a relative path here and an absolute one on a cluster

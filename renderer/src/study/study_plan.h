@@ -51,6 +51,10 @@ struct StudyRun {
   // Filename-safe ids: the run, and the scene variant (which the reference shares).
   std::string key(const StudyPlan& plan) const;
   std::string sceneKey(const StudyPlan& plan) const;
+  // What a run's one-off costs (a normal map's bake, a texture's MIP levels) depend on: its
+  // method, fix and scene variant, not its spp. `relief study` pays them in an untimed
+  // warm-up render once per value.
+  std::string warmUpKey(const StudyPlan& plan) const;
 };
 
 struct StudyReference {
