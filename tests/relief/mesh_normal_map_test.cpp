@@ -27,6 +27,7 @@
 #include <random>
 #include <set>
 
+#include "core/error.h"
 #include "render/scene_geometry.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
@@ -351,6 +352,23 @@ TEST_F(MeshNormalMapTest, InstancesWithAnotherScaleGetTheirOwnMap) {
               agree.points, agree.meanDeg, agree.maxDeg);
   EXPECT_EQ(agree.points, 3u * 2u * 2000u);
   EXPECT_LT(agree.meanDeg, 1.0);
+}
+
+// A misspelt "normal_map" is bad input with every method (not only when normal mapping runs).
+TEST_F(MeshNormalMapTest, BadNormalMapOptionIsAnInputErrorNamingTheKey) {
+  for (ReliefMethod method : {ReliefMethod::Normal, ReliefMethod::Bump}) {
+    try {
+      load(reliefScene(kNoise, 0.05, kSphere, {{"normal_map", "object"}}), method);
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      const std::string message = e.what();
+      EXPECT_NE(message.find("relief.normal_map"), std::string::npos) << message;
+      EXPECT_NE(message.find("\"image-space\""), std::string::npos) << message;
+    }
+  }
+  EXPECT_THROW(
+      load(reliefScene(kNoise, 0.05, kSphere, {{"normal_resolution", 1.5}}), ReliefMethod::Normal),
+      InputError);
 }
 
 // The cache: a second load reuses the file; the height, the mesh and its placement each make
