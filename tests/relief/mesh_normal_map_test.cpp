@@ -319,6 +319,24 @@ TEST_F(MeshNormalMapTest, UnrepeatedHeightCoversTheUvBox) {
   EXPECT_EQ(layout.height, 256);
 }
 
+// scenes/stress/mirrored-uv.json's plane: its left half has u mirrored, so both halves share
+// every texel. Their tangent-space normals are the same (T follows ∂P/∂u, B the handedness), so
+// the one map (the mean of both halves' values per texel) serves both.
+TEST_F(MeshNormalMapTest, MirroredUvIslandsShareTheirTexels) {
+  const json object = {{"type", "gltf"},
+                       {"file", sourcePath("scenes/stress/meshes/mirrored_plane.gltf")}};
+  const json scene = reliefScene(json{{"type", "sines"}, {"frequency", 2}}, 0.06, object);
+  const std::vector<Sample> mesh = sampleNormals(scene, scene, 20, [](vec2) { return true; });
+  const Agreement agree = agreementOf(mesh);
+  double steepest = 0;
+  for (const auto& s : mesh) steepest = std::max(steepest, angleDegrees(s.bump, vec3(0, 0, 1)));
+  std::printf("mirrored UV plane: %zu points (slopes up to %.1f deg), mean %.3f deg max %.2f\n",
+              agree.points, steepest, agree.meanDeg, agree.maxDeg);
+  EXPECT_GT(agree.points, 1000u);
+  EXPECT_GT(steepest, 10.0);
+  EXPECT_LT(agree.meanDeg, 1.0);
+}
+
 // One glTF mesh drawn by three nodes: as is, scaled by 2 and turned 90° and moved. Slopes
 // h_u / |∂P/∂u| halve on the scaled one, so it needs its own map; the turned one does not.
 TEST_F(MeshNormalMapTest, InstancesWithAnotherScaleGetTheirOwnMap) {

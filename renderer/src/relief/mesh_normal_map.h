@@ -17,10 +17,14 @@
 //      differences, N's variation included, lookups filtered over one texel of the map);
 //   4. that normal in the frame [T B N] of relief/tangent_frame.h, the one `normalmap` reads
 //      with, stored as 0.5·(n + 1) in a 16-bit PNG.
-// Texels that several triangles cover (UV islands sharing texels, e.g. mirrored halves) get
-// the normalised mean of their values; texels no triangle covers are filled from their
-// neighbours `padding` texels past the islands' edges (bake/baker.h's dilate), so MIP levels do
-// not pull the flat background across seams.
+// Texels that several triangles cover (UV islands sharing texels, e.g. mirrored halves, whose
+// tangent-space values are the same) get the normalised mean of their values; texels no
+// triangle covers are filled from their neighbours `padding` texels past the islands' edges
+// (bake/baker.h's dilate), so MIP levels do not pull the flat background across seams.
+// Where they still differ: triangles with no UV area (bump shades them unbumped; normalmap
+// reads whatever texels their collapsed UVs land on, in a fallback frame), and within a texel of
+// edges across which bump's own normal jumps (∂P/∂u changes from one triangle to the next: the
+// UV sphere's quads next to the poles), which a bilinear lookup blends.
 //
 // Layouts (which UVs the map covers and how it is looked up):
 //   * Tile: the mesh is affine in UV (one ∂P/∂u, ∂P/∂v, N and tangent everywhere: a plane)
