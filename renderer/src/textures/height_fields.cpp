@@ -429,6 +429,7 @@ class MidlevelHeight final : public KeyedHeightField {
     return true;
   }
   std::string cacheKey() const override { return key_; }
+  bool tilesUnitSquare() const override { return heightFieldTilesUnitSquare(*inner_); }
 
  private:
   std::unique_ptr<HeightField> inner_;
