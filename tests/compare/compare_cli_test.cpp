@@ -10,6 +10,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include <OpenImageIO/imageio.h>
+
 #include "render/image_io.h"
 #include "support/cli_helpers.h"
 
@@ -207,6 +209,81 @@ TEST_F(CompareCli, VariantsAreRenderedAndScoredAgainstTheirReference) {
   r = runRelief({"render", path, "-o", (dir_ / "x.png").string(), "--quiet"});
   EXPECT_EQ(r.exitCode, 2) << r.describe();
   EXPECT_NE(r.err.find("relief compare"), std::string::npos) << r.err;
+}
+
+// The bytes the texture cache holds for an image: its MIP chain down to 1x1 at the file's
+// channels and pixel format (what texture_bytes counts per file).
+size_t mipChainBytesOf(const std::string& file) {
+  auto in = OIIO::ImageInput::open(file);
+  if (!in) return 0;
+  const OIIO::ImageSpec& spec = in->spec();
+  size_t w = size_t(spec.width), h = size_t(spec.height), bytes = 0;
+  for (;;) {
+    bytes += w * h * size_t(spec.nchannels) * spec.format.size();
+    if (w == 1 && h == 1) break;
+    w = std::max<size_t>(1, w / 2);
+    h = std::max<size_t>(1, h / 2);
+  }
+  return bytes;
+}
+
+// peak_memory_bytes is the sum of its parts, and the fakes are not free: bump pays for the
+// height image it samples, normal mapping for the normal map generated from it, displacement
+// for its dicing tables and the height it displaced by; none reads no image.
+TEST_F(CompareCli, MemoryCountsGeometryEmbreeDicingAndTextures) {
+  // A 64x64 8-bit height image (one channel): 5461 bytes with its MIP chain.
+  const std::string height = (dir_ / "height.png").string();
+  {
+    std::vector<unsigned char> pixels(64 * 64);
+    for (int y = 0; y < 64; ++y)
+      for (int x = 0; x < 64; ++x)
+        pixels[y * 64 + x] = (unsigned char)(127.5 + 127.5 * std::sin(x * 0.3) * std::cos(y * 0.2));
+    auto out = OIIO::ImageOutput::create(height);
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->open(height, OIIO::ImageSpec(64, 64, 1, OIIO::TypeDesc::UINT8)));
+    ASSERT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels.data()));
+    out->close();
+  }
+  json scene = ballScene(true);
+  scene["materials"]["ball"]["relief"]["height"] = "height.png";
+  const std::string file = writeSceneFile(dir_ / "image-ball.json", scene);
+  const fs::path out = dir_ / "memory";
+  const ProcessResult r = compare(file, out.string(), {"--methods", "none,bump,normal"});
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  const json methods = json::parse(readFileBytes(out / "compare.json")).at("methods");
+  for (const char* method : kMethods) {
+    SCOPED_TRACE(method);
+    const json& m = methods.at(method);
+    for (const char* key : {"geometry_bytes", "embree_bytes", "dicing_peak_bytes", "texture_bytes"})
+      ASSERT_TRUE(m.contains(key) && m[key].is_number_unsigned()) << key << " in " << m.dump();
+    EXPECT_EQ(m["peak_memory_bytes"].get<size_t>(),
+              m["geometry_bytes"].get<size_t>() + m["embree_bytes"].get<size_t>() +
+                  m["dicing_peak_bytes"].get<size_t>() + m["texture_bytes"].get<size_t>());
+    EXPECT_GT(m["geometry_bytes"].get<size_t>(), 0u);
+    EXPECT_GT(m["embree_bytes"].get<size_t>(), 0u);
+  }
+  const size_t heightBytes = 64 * 64 + 32 * 32 + 16 * 16 + 8 * 8 + 4 * 4 + 2 * 2 + 1;
+  EXPECT_EQ(methods["none"]["texture_bytes"].get<size_t>(), 0u);
+  EXPECT_EQ(methods["bump"]["texture_bytes"].get<size_t>(), heightBytes);
+  EXPECT_EQ(methods["displacement"]["texture_bytes"].get<size_t>(), heightBytes);
+  // The normal map generated from the height, as the cache holds it.
+  std::vector<fs::path> maps;
+  for (const auto& entry : fs::recursive_directory_iterator(dir_ / "cache"))
+    if (entry.is_regular_file() && entry.path().parent_path().filename() == "normalmaps")
+      maps.push_back(entry.path());
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_GT(mipChainBytesOf(maps.front().string()), heightBytes);
+  EXPECT_EQ(methods["normal"]["texture_bytes"].get<size_t>(), mipChainBytesOf(maps.front().string()));
+  // Only displacement dices, and only it reports the achieved edge lengths.
+  EXPECT_GT(methods["displacement"]["dicing_peak_bytes"].get<size_t>(), 0u);
+  for (const char* method : {"none", "bump", "normal"}) {
+    EXPECT_EQ(methods[method]["dicing_peak_bytes"].get<size_t>(), 0u) << method;
+    EXPECT_FALSE(methods[method].contains("dicing_edge_px_p99")) << method;
+  }
+  for (const char* key : {"dicing_rate_requested", "dicing_edge_px_median", "dicing_edge_px_p99",
+                          "dicing_edge_px_max"})
+    EXPECT_TRUE(methods["displacement"].contains(key)) << key;
+  EXPECT_GT(methods["displacement"]["dicing_edge_px_max"].get<double>(), 0.0);
 }
 
 }  // namespace

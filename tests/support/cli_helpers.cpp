@@ -285,6 +285,17 @@ int appendVec3Accessor(tinygltf::Model& model, const std::vector<glm::vec3>& val
   return int(model.accessors.size() - 1);
 }
 
+int appendVec2Accessor(tinygltf::Model& model, const std::vector<glm::vec2>& values) {
+  tinygltf::Accessor accessor;
+  accessor.bufferView = appendView(model, values.data(), values.size() * sizeof(glm::vec2),
+                                   TINYGLTF_TARGET_ARRAY_BUFFER);
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.type = TINYGLTF_TYPE_VEC2;
+  accessor.count = values.size();
+  model.accessors.push_back(accessor);
+  return int(model.accessors.size() - 1);
+}
+
 }  // namespace
 
 void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
@@ -298,6 +309,7 @@ void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   primitive.attributes["POSITION"] = appendVec3Accessor(model, mesh.positions);
   if (!mesh.normals.empty())
     primitive.attributes["NORMAL"] = appendVec3Accessor(model, mesh.normals);
+  if (!mesh.uvs.empty()) primitive.attributes["TEXCOORD_0"] = appendVec2Accessor(model, mesh.uvs);
   tinygltf::Accessor indices;
   indices.bufferView =
       appendView(model, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),

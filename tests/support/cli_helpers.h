@@ -113,6 +113,7 @@ ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeco
 struct GltfMeshData {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;  // empty or one per position
+  std::vector<glm::vec2> uvs;      // TEXCOORD_0: empty or one per position
   std::vector<uint32_t> indices;
 };
 

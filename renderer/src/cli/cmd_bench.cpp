@@ -116,6 +116,8 @@ int runBench(const BenchCommand& cmd) {
           j["bvh_s"] = renderer.bvhSeconds();
           j["scene_bytes"] = renderer.sceneBytes();
         }
+        j.update(memoryAndDicingKeys(renderer.memory(), renderer.dicingStats(),
+                                     reliefDicesGeometry(relief)));
         out["methods"][method] = j;
       }
       // Displacement's set-up per dicing rate: dicing, BVH build, triangles and memory.
@@ -128,11 +130,14 @@ int runBench(const BenchCommand& cmd) {
         ov.dicingRate = rate;
         Scene s = loadScene(scenePath, ov);
         Renderer renderer(s, ro);
-        out["dicing"].push_back({{"dicing_rate", rate},
-                                 {"dicing_s", renderer.dicingStats().seconds},
-                                 {"bvh_s", renderer.bvhSeconds()},
-                                 {"triangles", renderer.geometry().triangleCount()},
-                                 {"scene_bytes", renderer.sceneBytes()}});
+        nlohmann::json d = {{"dicing_rate", rate},
+                            {"dicing_s", renderer.dicingStats().seconds},
+                            {"bvh_s", renderer.bvhSeconds()},
+                            {"triangles", renderer.geometry().triangleCount()},
+                            {"scene_bytes", renderer.sceneBytes()}};
+        // Not rendered: texture_bytes counts what dicing itself read.
+        d.update(memoryAndDicingKeys(renderer.memory(), renderer.dicingStats(), true));
+        out["dicing"].push_back(d);
       }
     }
   }
@@ -150,7 +155,7 @@ int runBench(const BenchCommand& cmd) {
   out["path_s"] = path.seconds;
   out["whitted_rays"] = whitted.rays;
   out["path_rays"] = path.rays;
-  out["peak_memory_bytes"] = peakMemoryBytes();
+  out["peak_memory_bytes"] = peakMemoryBytes();  // the process's peak RSS (per method: methods)
   if (cmd.json) {
     std::printf("%s\n", out.dump(2).c_str());
   } else {

@@ -35,7 +35,8 @@ struct MethodRun {
   Image image;
   RenderStats stats;
   double totalSeconds = 0;
-  size_t peakMemory = 0;  // scene memory: meshes + Embree
+  MemoryAccount memory;  // what the method keeps: geometry, Embree, dicing, textures
+  bool dices = false;
   size_t processPeak = 0;
   ImageErrors errors;
   FlipResult flip;
@@ -186,7 +187,8 @@ int runCompare(const CompareCommand& cmd) {
     {
       Renderer renderer(scene, ro);
       run.image = renderer.render(&run.stats);
-      run.peakMemory = renderer.sceneBytes();
+      run.memory = renderer.memory();
+      run.dices = reliefDicesGeometry(scene.render.relief);
     }
     run.totalSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -217,7 +219,7 @@ int runCompare(const CompareCommand& cmd) {
         {"total_s", run.totalSeconds},
         {"rays_per_s", run.stats.renderSeconds > 0 ? rays / run.stats.renderSeconds : 0.0},
         {"triangles", run.stats.triangles},
-        {"peak_memory_bytes", run.peakMemory},
+        {"peak_memory_bytes", run.memory.total()},
         {"process_peak_rss_bytes", run.processPeak},
         {"rmse", run.errors.rmse},
         {"relmse", run.errors.relmse},
@@ -233,6 +235,8 @@ int runCompare(const CompareCommand& cmd) {
         {"dicing_s", run.stats.dicing.seconds},
         {"bvh_s", run.stats.bvhSeconds},
         {"spp", run.stats.spp}};
+    j[variants ? "variants" : "methods"][run.name].update(
+        memoryAndDicingKeys(run.memory, run.stats.dicing, run.dices));
   }
   const std::string jsonPath = (fs::path(cmd.outDir) / "compare.json").string();
   writeAtomically(jsonPath, [&](const std::string& tmp) {

@@ -109,6 +109,7 @@ int runRender(const RenderCommand& cmd) {
   RenderStats stats;
   Image image = renderer.render(&stats);
   const size_t sceneBytes = renderer.sceneBytes();
+  const MemoryAccount memory = renderer.memory();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   setRenderMetadata(image, scene);
@@ -137,8 +138,10 @@ int runRender(const RenderCommand& cmd) {
     j["triangles_base"] = scene.triangleCount();
     j["dicing_s"] = stats.dicing.seconds;
     j["dicing_rate"] = stats.dicing.rateUsed > 0 ? stats.dicing.rateUsed : scene.render.dicingRate;
-    j["peak_memory_bytes"] = peakMemoryBytes();  // the process's peak RSS
-    j["scene_bytes"] = sceneBytes;               // meshes + Embree BVH and buffers
+    j["scene_bytes"] = sceneBytes;  // meshes + Embree BVH and buffers
+    // peak_memory_bytes: what the render keeps (geometry, Embree, dicing, textures)
+    j.update(memoryAndDicingKeys(memory, stats.dicing, reliefDicesGeometry(scene.render.relief)));
+    j["process_peak_rss_bytes"] = peakMemoryBytes();
     j["spp"] = scene.render.spp;
     j["integrator"] = scene.render.integrator;
     j["relief"] = reliefMethodName(scene.render.relief);

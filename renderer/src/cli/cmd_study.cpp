@@ -244,7 +244,7 @@ struct Rendered {
   Image image;
   RenderStats stats;
   double totalSeconds = 0;
-  size_t sceneBytes = 0;
+  size_t memoryBytes = 0;  // MemoryAccount::total, as compare.json's peak_memory_bytes
   float dicingRate = 0;  // as rendered (the study's, else the scene's)
 };
 
@@ -263,7 +263,7 @@ Rendered renderVariant(const StudyScene& from, const json& sceneJson, const Scen
   {
     Renderer renderer(scene, ro);
     r.image = renderer.render(&r.stats);
-    r.sceneBytes = renderer.sceneBytes();
+    r.memoryBytes = renderer.memory().total();
   }
   r.totalSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return r;
@@ -447,7 +447,7 @@ int runStudy(const StudyCommand& cmd) {
         {"triangles", std::to_string(r.stats.triangles)},
         {"dicing_s", num(r.stats.dicing.seconds)},
         {"bvh_s", num(r.stats.bvhSeconds)},
-        {"peak_memory_bytes", std::to_string(r.sceneBytes)},
+        {"peak_memory_bytes", std::to_string(r.memoryBytes)},
         {"process_peak_rss_bytes", std::to_string(peakMemoryBytes())},
         {"rmse", num(e.rmse)},
         {"relmse", num(e.relmse)},

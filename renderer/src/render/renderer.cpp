@@ -44,6 +44,8 @@ Camera makeCamera(const Scene& scene) {
 Renderer::Renderer(const Scene& scene, const RenderOptions& options)
     : scene_(scene), options_(options) {
   const auto start = std::chrono::steady_clock::now();
+  // Texture memory counts what this render reads (dicing included), not the loader's reads.
+  if (scene.resources) scene.resources->forgetTextureReads();
   camera_ = makeCamera(scene);
   geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
   lights_ = std::make_unique<LightSet>(scene, *geometry_);
@@ -55,6 +57,15 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options)
 }
 
 Renderer::~Renderer() = default;
+
+MemoryAccount Renderer::memory() const {
+  MemoryAccount m;
+  m.geometry = geometry_->meshBytes();
+  m.embree = accel_->bytes();
+  m.dicingPeak = dicing_.peakBytes;
+  m.textures = scene_.resources ? scene_.resources->textureBytes() : 0;
+  return m;
+}
 
 // Tiles start at the rect's corner: where the tile edges fall does not change a pixel.
 template <class PerPixel>

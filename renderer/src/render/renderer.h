@@ -35,6 +35,17 @@ struct RenderStats {
   int spp = 0;
 };
 
+// What one render keeps in memory, part by part; peak_memory_bytes in --stats and
+// compare.json is total(). An upper bound of the peak: the dicing tables are freed before
+// Embree builds, so the two never coexist in full.
+struct MemoryAccount {
+  size_t geometry = 0;    // vertex and index arrays of the traced meshes (diced ones included)
+  size_t embree = 0;      // Embree's BVH and buffers after the build (its memory monitor)
+  size_t dicingPeak = 0;  // dicing's temporary tables at their peak; 0 without dicing
+  size_t textures = 0;    // image files the render read (SceneResources::textureBytes)
+  size_t total() const { return geometry + embree + dicingPeak + textures; }
+};
+
 class Renderer {
  public:
   Renderer(const Scene& scene, const RenderOptions& options);
@@ -53,6 +64,8 @@ class Renderer {
   const DicingStats& dicingStats() const { return dicing_; }
   // Memory of the traced scene: mesh arrays plus Embree's BVH and buffers.
   size_t sceneBytes() const { return geometry_->meshBytes() + accel_->bytes(); }
+  // Everything the render keeps; textures count the files read so far (call after render).
+  MemoryAccount memory() const;
 
  private:
   template <class PerPixel>

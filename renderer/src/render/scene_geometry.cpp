@@ -40,13 +40,22 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
   DicingOptions options;
   options.rate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
                                                              : scene.render.dicingRate;
+  options.maxDepth = scene.render.dicingMaxDepth;
+  options.maxTriangles = size_t(scene.render.dicingMaxTriangles);
+  DicingStats stats;
+  stats.rateRequested = options.rate;
+  stats.maxDepth = options.maxDepth;
+  stats.maxTriangles = options.maxTriangles;
   std::map<size_t, Mesh> dicedOf;  // instance index → diced world mesh
+  std::vector<float> edgePixels;   // achieved, over every diced mesh
   size_t before = 0;
   for (size_t i = 0; i < scene.instances.size(); ++i)
     if (displaced(scene.instances[i]))
       before += scene.meshes[scene.instances[i].mesh].triangleCount();
   for (int attempt = 0; before > 0; ++attempt) {
     dicedOf.clear();
+    edgePixels.clear();
+    stats.edgesAtMaxDepth = 0;
     size_t budget = options.maxTriangles;
     bool fits = true;
     for (size_t i = 0; i < scene.instances.size() && fits; ++i) {
@@ -55,26 +64,37 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
       const Mesh& mesh = scene.meshes[inst.mesh];
       Mesh world = toWorldSpace(mesh, inst.toWorld);
       Mesh out;
+      DicedMeshReport report;
       fits = diceAndDisplace(world, *scene.materials[mesh.material].height, camera, options, budget,
-                             &out);
+                             &out, &report);
       if (fits) {
         budget -= out.triangleCount();
         dicedOf.emplace(i, std::move(out));
+        edgePixels.insert(edgePixels.end(), report.onScreenEdgePixels.begin(),
+                          report.onScreenEdgePixels.end());
+        stats.edgesAtMaxDepth += report.atMaxDepth;
       }
+      // Failed attempts held their tables too: the peak is over all of them.
+      stats.peakBytes = std::max(stats.peakBytes, report.peakBytes);
     }
     if (fits) break;
     warnOnce(scene.path + ": displacement at dicing rate " + std::to_string(options.rate) +
-             " exceeds the triangle budget; coarsening");
+             " exceeds the triangle budget of " + std::to_string(options.maxTriangles) +
+             " (render.dicing_max_triangles); coarsening");
     options.rate *= 2;
   }
-  if (dicing) {
-    dicing->seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    dicing->trianglesBefore = before;
-    dicing->trianglesAfter = 0;
-    for (const auto& [i, m] : dicedOf) dicing->trianglesAfter += m.triangleCount();
-    dicing->rateUsed = options.rate;
+  stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stats.trianglesBefore = before;
+  for (const auto& [i, m] : dicedOf) stats.trianglesAfter += m.triangleCount();
+  stats.rateUsed = options.rate;
+  summariseEdgePixels(std::move(edgePixels), &stats);
+  // Edges at max depth were compared with the rate used; over the requested rate they count.
+  stats.edgesAtMaxDepth = std::min(stats.edgesAtMaxDepth, stats.edgesOverRate);
+  if (before > 0) {
+    const std::string shortfall = dicingShortfall(stats, reliefMethodName(scene.render.relief));
+    if (!shortfall.empty()) warnOnce(scene.path + ": " + shortfall);
   }
+  if (dicing) *dicing = stats;
 
   std::map<uint32_t, int> uses;
   for (size_t i = 0; i < scene.instances.size(); ++i)

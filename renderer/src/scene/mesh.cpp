@@ -6,7 +6,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
+#include <tuple>
 #include <vector>
 
 #include "core/error.h"
@@ -66,6 +68,34 @@ bool isDegenerate(const glm::vec2& e1, const glm::vec2& e2) {
 }
 
 }  // namespace
+
+std::vector<glm::vec3> weldedVertexNormals(const Mesh& mesh) {
+  // Welded by position value (so -0 and +0 are one point).
+  std::map<std::tuple<float, float, float>, uint32_t> firstAt;
+  std::vector<uint32_t> weld(mesh.positions.size());
+  for (uint32_t v = 0; v < mesh.positions.size(); ++v) {
+    const glm::vec3& p = mesh.positions[v];
+    weld[v] = firstAt.emplace(std::make_tuple(p.x, p.y, p.z), v).first->second;
+  }
+  std::vector<glm::vec3> sum(mesh.positions.size(), glm::vec3(0));
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    // |cross| is twice the area: the sum is area-weighted.
+    const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a],
+                                   mesh.positions[c] - mesh.positions[a]);
+    if (!isFinite(n)) continue;
+    sum[weld[a]] += n;
+    sum[weld[b]] += n;
+    sum[weld[c]] += n;
+  }
+  std::vector<glm::vec3> normals(mesh.positions.size());
+  for (size_t v = 0; v < normals.size(); ++v) {
+    const glm::vec3 n = sum[weld[v]];
+    const float len = glm::length(n);
+    normals[v] = len > 0 && std::isfinite(len) ? n / len : glm::vec3(0);
+  }
+  return normals;
+}
 
 void validateMesh(const Mesh& mesh) {
   if (mesh.indices.size() % 3 != 0) {
@@ -134,7 +164,7 @@ void validateMesh(const Mesh& mesh) {
     warnOnce(mesh.name + ": no vertex normals, shading with the flat geometric normal");
   }
   if (mesh.uvs.empty()) {
-    warnOnce(mesh.name + ": no texture coordinates, textures and reliefs see uv = (0, 0)");
+    warnOnce(mesh.name + ": no texture coordinates, textures see uv = (0, 0) (a relief is skipped)");
   } else if (degenerateUvTriangles > 0) {
     warnOnce(mesh.name + ": " + std::to_string(degenerateUvTriangles) + " of " +
              std::to_string(mesh.triangleCount()) +

@@ -28,6 +28,11 @@ struct MeshInstance {
   glm::mat4 toWorld = glm::mat4(1);  // object → world
 };
 
+// Area-weighted vertex normals, welded: copies of one position (UV seams, hard edges) get
+// the same normal, the normalised sum of the facet normals around the point. For meshes
+// without normals that are displaced; (0, 0, 0) where no facet has area.
+std::vector<glm::vec3> weldedVertexNormals(const Mesh& mesh);
+
 // Checks indices, finiteness, attribute sizes; throws InputError naming mesh.name.
 // Warns (once, naming the mesh) about degenerate triangles and missing UVs/normals.
 void validateMesh(const Mesh& mesh);

@@ -53,6 +53,7 @@ const Texture* SceneResources::constantTexture(const Color& value) {
 const Texture* SceneResources::texture(const json& spec, bool srgb, const std::string& where) {
   if (!spec.contains("texture") || !spec["texture"].is_string())
     throw InputError(where + ": a texture needs {\"texture\": \"file\"}, got " + spec.dump());
+  TextureFileRecorder recording(&textureFiles_);
   return adopt(
       makeImageTexture(spec, srgb, resolvePath(spec["texture"].get<std::string>()), where));
 }
@@ -72,6 +73,7 @@ const HeightField* SceneResources::height(const json& spec, const std::string& w
   if (field.is_object() && field.contains("file") && field["file"].is_string())
     field["file"] =
         std::filesystem::absolute(resolvePath(field["file"].get<std::string>())).string();
+  TextureFileRecorder recording(&textureFiles_);
   return adopt(makeHeightField(field, scale, baseDir_, where));
 }
 

@@ -11,6 +11,7 @@
 
 #include "plugins/json_params.h"
 #include "plugins/registry.h"
+#include "textures/textures.h"
 
 namespace relief {
 
@@ -40,12 +41,18 @@ class SceneResources final : public ParamContext {
   std::string resolvePath(const std::string& file) const;
   void setSearchPaths(std::vector<std::string> paths) { searchPaths_ = std::move(paths); }
 
+  // Memory of the image files the textures and height fields made here have read since the
+  // last forgetTextureReads() (normal maps generated from heights included): TextureFile.
+  size_t textureBytes() const { return textureBytesRead(textureFiles_); }
+  void forgetTextureReads() const { relief::forgetTextureReads(textureFiles_); }
+
  private:
   std::string baseDir_;
   std::vector<std::string> searchPaths_;
   std::vector<std::unique_ptr<Texture>> textures_;
   std::vector<std::unique_ptr<HeightField>> heights_;
   std::vector<MaterialPtr> materials_;
+  TextureFiles textureFiles_;
   struct Named {
     nlohmann::json spec;
     std::string where;

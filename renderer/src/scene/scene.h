@@ -42,6 +42,8 @@ struct RenderSettings {
   ReliefMethod relief = ReliefMethod::None;
   float dicingRate = 1.0f;        // pixels per edge, for displacement
   float hybridDicingRate = 4.0f;  // pixels per edge, for hybrid's coarse mesh
+  int dicingMaxDepth = 12;        // halvings per base edge (DicingOptions::maxDepth)
+  int dicingMaxTriangles = 16 << 20;  // over the scene; the rate coarsens to fit
   ShadowTerminatorFix shadowTerminator = ShadowTerminatorFix::Hanika;
 };
 

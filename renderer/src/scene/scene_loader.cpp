@@ -271,6 +271,8 @@ class Builder {
     s.seed = uint32_t(reader_.intOr(r, "seed", int(s.seed), w));
     s.dicingRate = reader_.numberOr(r, "dicing_rate", s.dicingRate, w);
     s.hybridDicingRate = reader_.numberOr(r, "hybrid_dicing_rate", s.hybridDicingRate, w);
+    s.dicingMaxDepth = reader_.intOr(r, "dicing_max_depth", s.dicingMaxDepth, w);
+    s.dicingMaxTriangles = reader_.intOr(r, "dicing_max_triangles", s.dicingMaxTriangles, w);
     if (r.contains("shadow_terminator")) {
       const std::string fix = reader_.stringOr(r, "shadow_terminator", "hanika", w);
       if (fix != "hanika" && fix != "none")
@@ -317,6 +319,10 @@ class Builder {
       throw InputError(scene_.path + ": dicing rate must be > 0");
     if (!(s.hybridDicingRate > 0) || s.hybridDicingRate > 1e4f)
       throw InputError(scene_.path + ": hybrid dicing rate must be > 0");
+    if (s.dicingMaxDepth < 0 || s.dicingMaxDepth > 30)
+      throw InputError(scene_.path + ": render.dicing_max_depth must be in 0..30");
+    if (s.dicingMaxTriangles < 1 || s.dicingMaxTriangles > (1 << 30))
+      throw InputError(scene_.path + ": render.dicing_max_triangles must be in 1..1073741824");
   }
 
   void readCamera(const json& c) {
@@ -526,7 +532,33 @@ class Builder {
       slot.reliefSpec = relief;
       applyRelief(slot, spec, relief, wheres_[i] + ".relief");
     }
+    skipReliefWithoutUvs();
   }
+
+  // A relief needs texture coordinates. A mesh without them gets its material without the
+  // relief, so every method renders it alike with the base material (bump would see no UVs,
+  // displacement a constant h(0, 0)).
+  void skipReliefWithoutUvs() {
+    std::map<int, int> plainOf;  // slot with a relief → the same without
+    for (auto& mesh : scene_.meshes) {
+      if (mesh.material < 0 || !mesh.uvs.empty() || !scene_.materials[mesh.material].height)
+        continue;
+      warnOnce(mesh.name + ": no texture coordinates, so its material's relief is skipped " +
+               "(every relief method renders the base material)");
+      auto [it, inserted] = plainOf.try_emplace(mesh.material, -1);
+      if (inserted) {
+        MaterialSlot plain = scene_.materials[mesh.material];
+        plain.name += " (relief skipped: no UVs)";
+        plain.shaded = plain.base;
+        plain.height = nullptr;
+        plain.reliefSpec = json();
+        scene_.materials.push_back(std::move(plain));
+        it->second = int(scene_.materials.size()) - 1;
+      }
+      mesh.material = it->second;
+    }
+  }
+
 
   void applyRelief(MaterialSlot& slot, const json& baseSpec, const json& relief,
                    const std::string& where) {

@@ -56,6 +56,46 @@ static OIIO::TextureSystem::Perthread* texturePerThread() {
   return perThread;
 }
 
+namespace {
+thread_local TextureFiles* gRecording = nullptr;
+}  // namespace
+
+TextureFileRecorder::TextureFileRecorder(TextureFiles* files) : previous_(gRecording) {
+  gRecording = files;
+}
+TextureFileRecorder::~TextureFileRecorder() {
+  gRecording = previous_;
+}
+
+size_t textureBytesRead(const TextureFiles& files) {
+  std::map<std::string, size_t> bytesOf;
+  for (const auto& f : files)
+    if (f && f->read.load(std::memory_order_relaxed)) bytesOf[f->path] = f->bytes;
+  size_t total = 0;
+  for (const auto& [path, bytes] : bytesOf) total += bytes;
+  return total;
+}
+
+void forgetTextureReads(const TextureFiles& files) {
+  for (const auto& f : files)
+    if (f) f->read.store(false, std::memory_order_relaxed);
+}
+
+// Bytes of the MIP chain the cache holds for an image: level sizes halve (rounding down, at
+// least 1) to 1x1, each at the file's channel count and pixel format.
+static size_t mipChainBytes(const OIIO::ImageSpec& spec) {
+  const size_t pixel = size_t(spec.nchannels) * spec.format.size();
+  size_t w = size_t(std::max(1, spec.width)), h = size_t(std::max(1, spec.height));
+  size_t bytes = 0;
+  for (;;) {
+    bytes += w * h * pixel;
+    if (w == 1 && h == 1) break;
+    w = std::max<size_t>(1, w / 2);
+    h = std::max<size_t>(1, h / 2);
+  }
+  return bytes;
+}
+
 std::string textureSystemStats() {
   return textureSystem()->getstats(1);
 }
@@ -268,6 +308,10 @@ ImageLookup ImageLookup::open(const std::string& path, const std::string& where)
     throw InputError(where + ": cannot read texture '" + path + "': " + err);
   }
   l.path = path;
+  l.file = std::make_shared<TextureFile>();
+  l.file->path = path;
+  l.file->bytes = mipChainBytes(spec);
+  if (gRecording) gRecording->push_back(l.file);
   l.width = spec.width;
   l.height = spec.height;
   l.fileChannels = spec.nchannels;
@@ -287,6 +331,8 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
   // would make bump mapping 1.7x faster (2.7x instead of 4.7x the cost of no relief) but
   // blurs grazing relief, the very region relief studies look at; we keep the quality.
   opt.anisotropic = 8;
+  if (file && !file->read.load(std::memory_order_relaxed))
+    file->read.store(true, std::memory_order_relaxed);
   const vec2 p = uv * uvScale, dx = duvdx * uvScale, dy = duvdy * uvScale;
   textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
                            opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du, dout_dv);

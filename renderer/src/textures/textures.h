@@ -4,9 +4,11 @@
 #pragma once
 #include <relief/plugin.h>
 
+#include <atomic>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 namespace relief {
 
@@ -36,6 +38,35 @@ std::unique_ptr<HeightField> makeHeightField(const nlohmann::json& spec, float s
 // ---------------------------------------------------------------------------------------
 // Host-internal helpers shared by textures, height fields and normal-map generation.
 
+// An image file read through the TextureSystem and the bytes its cache holds for it once read:
+// every MIP level (automip builds them for plain files) at the file's pixel format. `read`
+// is set by the first lookup, so a file a render never samples costs it nothing.
+struct TextureFile {
+  std::string path;
+  size_t bytes = 0;
+  std::atomic<bool> read{false};
+};
+using TextureFiles = std::vector<std::shared_ptr<TextureFile>>;
+
+// While alive, every ImageLookup::open on this thread adds its file to `files` (how a scene's
+// resources learn which images its textures and height fields read). Nests.
+class TextureFileRecorder {
+ public:
+  explicit TextureFileRecorder(TextureFiles* files);
+  ~TextureFileRecorder();
+  TextureFileRecorder(const TextureFileRecorder&) = delete;
+  TextureFileRecorder& operator=(const TextureFileRecorder&) = delete;
+
+ private:
+  TextureFiles* previous_;
+};
+
+// The bytes of the distinct files (by path) among `files` that were read.
+size_t textureBytesRead(const TextureFiles& files);
+// Forgets that they were read (a render counts what it samples itself, not the scene
+// loader's one-off reads such as baking a normal map from a height image).
+void forgetTextureReads(const TextureFiles& files);
+
 // One filtered lookup path into the process-wide TextureSystem (OpenImageIO types are kept
 // out of this header). `open` resolves the texture handle once and throws InputError
 // ("<where>: cannot read texture '<path>': <reason>") when the file is missing/unreadable.
@@ -49,6 +80,7 @@ struct ImageLookup {
   int wrap = 3;        // OIIO::TextureOpt::Wrap (3 = WrapPeriodic)
   int interpMode = 1;  // OIIO::TextureOpt::InterpMode (1 = bilinear, 3 = smart bicubic)
   vec2 uvScale{1.0f};  // multiplies uv and its derivatives
+  std::shared_ptr<TextureFile> file;  // memory accounting: marked read by lookup()
 
   static ImageLookup open(const std::string& path, const std::string& where);
   // Writes `nchannels` floats to out; with dout_du/dout_dv, also the derivatives of the
