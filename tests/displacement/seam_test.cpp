@@ -1,5 +1,5 @@
 // UV seams must not crack: a glTF cube whose six faces are six UV islands of different texel
-// density (the same world edge is 0.5 long in UV on one side of a seam and 0.1 on the other)
+// density (the same world edge is 0.45 long in UV on one side of a seam and 0.08 on the other)
 // is displaced and seen from inside, against a bright environment. The cube is closed and
 // black, so every lit pixel is a camera ray that escaped through a crack; and the diced mesh,
 // welded by position, must be a closed 2-manifold.
@@ -18,9 +18,9 @@ namespace {
 using nlohmann::json;
 
 // Face f's island: a square of side kIsland[f] at its own place in [0, 1]².
-constexpr float kIsland[6] = {0.5f, 0.1f, 0.3f, 0.15f, 0.4f, 0.2f};
-constexpr float kOrigin[6][2] = {{0.0f, 0.0f}, {0.55f, 0.0f}, {0.0f, 0.55f},
-                                 {0.55f, 0.2f}, {0.55f, 0.4f}, {0.35f, 0.55f}};
+constexpr float kIsland[6] = {0.45f, 0.08f, 0.4f, 0.1f, 0.45f, 0.12f};
+constexpr float kOrigin[6][2] = {{0.0f, 0.0f}, {0.5f, 0.0f}, {0.0f, 0.5f},
+                                 {0.5f, 0.1f}, {0.5f, 0.5f}, {0.6f, 0.0f}};
 
 GltfMeshData islandCube() {
   GltfMeshData cube = cubeMesh(0.5f);
@@ -31,9 +31,9 @@ GltfMeshData islandCube() {
   return cube;
 }
 
-// The camera sits at the cube's centre looking into a corner, so three seams and the faces
-// around them fill the frame.
-json insideCubeScene(const std::string& method) {
+// The camera sits at the cube's centre looking at the middle of one face, wide enough to see
+// its four edges and corners.
+json insideCubeScene(const std::string& method, const glm::vec3& lookAt, const glm::vec3& up) {
   return json{
       {"render",
        {{"width", 96},
@@ -42,12 +42,16 @@ json insideCubeScene(const std::string& method) {
         {"integrator", "whitted"},
         {"filter", "box"},
         {"relief", method}}},
-      {"camera", {{"position", {0, 0, 0}}, {"look_at", {1, 0.8, 0.6}}, {"fov", 110}}},
+      {"camera",
+       {{"position", {0, 0, 0}},
+        {"look_at", {lookAt.x, lookAt.y, lookAt.z}},
+        {"up", {up.x, up.y, up.z}},
+        {"fov", 110}}},
       {"materials",
        {{"black",
          {{"type", "diffuse"},
           {"color", 0},
-          {"relief", {{"height", {{"type", "sines"}, {"frequency", 4}}}, {"scale", 0.04}}}}}}},
+          {"relief", {{"height", {{"type", "sines"}, {"frequency", 2}}}, {"scale", 0.08}}}}}}},
       {"lights", {{{"type", "environment"}, {"radiance", 1}}}},
       {"objects", {{{"type", "gltf"}, {"file", "cube.gltf"}, {"material", "black"}}}}};
 }
@@ -55,35 +59,43 @@ json insideCubeScene(const std::string& method) {
 TEST(DisplacementSeams, CubeWithUnequalUvIslandsStaysClosed) {
   TempDir dir("relief-seams");
   writeGltf(dir / "cube.gltf", islandCube(), false);
-  for (const char* method : {"displacement", "hybrid"}) {
-    SCOPED_TRACE(method);
-    const Scene scene = loadScene(writeSceneFile(dir / "scene.json", insideCubeScene(method)));
-    RenderOptions options;
-    options.quiet = true;
-    Renderer renderer(scene, options);
-    ASSERT_EQ(renderer.geometry().records().size(), 1u);
-    const Mesh& diced = *renderer.geometry().records().front().mesh;
-    EXPECT_GT(diced.triangleCount(), 100u * 12u);  // really diced
+  // One view per face: every seam is seen (and diced for the view) from both of its sides.
+  const std::pair<glm::vec3, glm::vec3> views[6] = {
+      {{1, 0, 0}, {0, 1, 0}},  {{-1, 0, 0}, {0, 1, 0}}, {{0, 0, 1}, {0, 1, 0}},
+      {{0, 0, -1}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, 1}},  {{0, -1, 0}, {0, 0, 1}}};
+  for (const char* method : {"displacement", "hybrid"})
+    for (const auto& [lookAt, up] : views) {
+      SCOPED_TRACE(std::string(method) + " looking at (" + std::to_string(lookAt.x) + ", " +
+                   std::to_string(lookAt.y) + ", " + std::to_string(lookAt.z) + ")");
+      const Scene scene =
+          loadScene(writeSceneFile(dir / "scene.json", insideCubeScene(method, lookAt, up)));
+      RenderOptions options;
+      options.quiet = true;
+      Renderer renderer(scene, options);
+      ASSERT_EQ(renderer.geometry().records().size(), 1u);
+      const Mesh& diced = *renderer.geometry().records().front().mesh;
+      EXPECT_GT(diced.triangleCount(), 20u * 12u);  // really diced
 
-    const WeldedTopology topology = weldedTopology(diced);
-    std::printf("%s: %zu triangles, %zu welded vertices, %zu boundary edges, V-E+F = %lld\n",
-                method, diced.triangleCount(), topology.vertices, topology.boundary,
-                topology.euler());
-    EXPECT_EQ(topology.degenerate, 0u);
-    EXPECT_EQ(topology.boundary, 0u);
-    EXPECT_EQ(topology.overused, 0u);
-    EXPECT_EQ(topology.misoriented, 0u);
-    EXPECT_EQ(topology.euler(), 2);
+      const WeldedTopology topology = weldedTopology(diced);
+      EXPECT_EQ(topology.degenerate, 0u);
+      EXPECT_EQ(topology.boundary, 0u);
+      EXPECT_EQ(topology.overused, 0u);
+      EXPECT_EQ(topology.misoriented, 0u);
+      EXPECT_EQ(topology.euler(), 2);
 
-    RenderStats stats;
-    const Image image = renderer.render(&stats);
-    const int r = image.channelIndex("R");
-    ASSERT_GE(r, 0);
-    int escaped = 0;
-    for (int y = 0; y < image.height; ++y)
-      for (int x = 0; x < image.width; ++x) escaped += image.at(x, y, r) > 1e-3f;
-    EXPECT_EQ(escaped, 0) << "pixels that see the environment through the surface";
-  }
+      RenderStats stats;
+      const Image image = renderer.render(&stats);
+      const int r = image.channelIndex("R");
+      ASSERT_GE(r, 0);
+      int escaped = 0;
+      for (int y = 0; y < image.height; ++y)
+        for (int x = 0; x < image.width; ++x) escaped += image.at(x, y, r) > 1e-3f;
+      std::printf("%s view (%g, %g, %g): %zu triangles, %zu boundary edges, V-E+F = %lld, "
+                  "%d pixels see the environment\n",
+                  method, lookAt.x, lookAt.y, lookAt.z, diced.triangleCount(), topology.boundary,
+                  topology.euler(), escaped);
+      EXPECT_EQ(escaped, 0) << "pixels that see the environment through the surface";
+    }
 }
 
 }  // namespace

@@ -73,6 +73,9 @@ struct Edge {
   uint32_t mid = kNone;    // the welded midpoint once split
   uint16_t level = 0;      // halvings since a base edge (inner edges: see run())
   enum State : uint8_t { Undecided, Split, Kept, AtMaxDepth } state = Undecided;
+  // Triangles on each side of it (two inside a closed surface, one on a border), and how many
+  // of them are done with it (split it, or were output with it whole): then it is retired.
+  uint8_t sides = 0, done = 0;
 };
 
 class Dicer {
@@ -89,7 +92,8 @@ class Dicer {
         vertexHeight_(Counted<float>(&bytes_)),
         edges_(Counted<std::pair<const uint64_t, Edge>>(&bytes_)),
         copyMidpoints_(Counted<std::pair<const uint64_t, uint32_t>>(&bytes_)),
-        work_(Counted<Tri>(&bytes_)) {
+        work_(Counted<Tri>(&bytes_)),
+        edgePixels_(Counted<float>(&bytes_)) {
     out_.name = base.name + " (diced)";
     out_.material = base.material;
     out_.positions = base.positions;
@@ -126,10 +130,12 @@ class Dicer {
         const uint32_t i = base.indices[3 * t + e], j = base.indices[3 * t + (e + 1) % 3];
         Edge& edge = edges_[pairKey(canon_[i], canon_[j])];
         edge.uvLength = std::max(edge.uvLength, glm::length(out_.uvs[i] - out_.uvs[j]));
+        edge.sides = uint8_t(std::min(edge.sides + 1, 255));
       }
   }
 
   bool run(size_t budget, Mesh* result, DicedMeshReport* report) {
+    report_ = report;
     for (size_t t = 0; t < base_.triangleCount(); ++t)
       work_.push_back(
           {{base_.indices[3 * t], base_.indices[3 * t + 1], base_.indices[3 * t + 2]}, 0});
@@ -138,10 +144,15 @@ class Dicer {
       work_.pop_back();
       int mid[3];
       int splits = 0, splitLevel = 0;
+      uint64_t key[3];
       for (int e = 0; e < 3; ++e) {
-        mid[e] = midpoint(tri.v[e], tri.v[(e + 1) % 3], &splitLevel);
+        key[e] = pairKey(canon_[tri.v[e]], canon_[tri.v[(e + 1) % 3]]);
+        mid[e] = midpoint(tri.v[e], tri.v[(e + 1) % 3], key[e], &splitLevel);
         splits += mid[e] >= 0;
       }
+      // This side is done with the edges it splits, and with all three when output whole.
+      for (int e = 0; e < 3; ++e)
+        if (splits == 0 || mid[e] >= 0) retireSide(key[e]);
       const uint32_t a = tri.v[0], b = tri.v[1], c = tri.v[2];
       const int d = tri.depth + 1;
       // Inner edges rank with the halves of the edges split: one level below the deepest.
@@ -183,8 +194,13 @@ class Dicer {
         work_.push_back({{m01, m12, v2}, d});
       }
     }
-    if (report) measure(report);
-    // The decisions are done with: free them before the normals need their arrays.
+    if (report) {
+      report->onScreenEdgePixels.assign(edgePixels_.begin(), edgePixels_.end());
+      report->atMaxDepth = atMaxDepth_;
+    }
+    // The decisions are done with (edges left are those of open or non-manifold borders):
+    // free them before the normals need their arrays.
+    CountedVector<float>(edgePixels_.get_allocator()).swap(edgePixels_);
     CountedMap<uint64_t, Edge>(edges_.get_allocator()).swap(edges_);
     CountedMap<uint64_t, uint32_t>(copyMidpoints_.get_allocator()).swap(copyMidpoints_);
     CountedVector<Tri>(work_.get_allocator()).swap(work_);
@@ -253,13 +269,14 @@ class Dicer {
       e.state = e.level < options_.maxDepth ? Edge::Split : Edge::AtMaxDepth;
   }
 
-  // The midpoint vertex of this copy (i, j) of an edge; -1 when the edge stays whole. A split
-  // raises *splitLevel to the edge's level.
-  int midpoint(uint32_t i, uint32_t j, int* splitLevel) {
+  // The midpoint vertex of this copy (i, j) of the welded edge `key`; -1 when the edge stays
+  // whole. A split raises *splitLevel to the edge's level.
+  int midpoint(uint32_t i, uint32_t j, uint64_t key, int* splitLevel) {
     const uint32_t ci = canon_[i], cj = canon_[j];
     // Every edge of a queued triangle has its entry: base edges, halves and inner edges are
-    // entered when they are made. (References into an unordered_map survive rehashing.)
-    Edge& e = edges_[pairKey(ci, cj)];
+    // entered when they are made, and retired only once no triangle holds them.
+    // (References into an unordered_map survive rehashing.)
+    Edge& e = edges_[key];
     if (e.state == Edge::Undecided) decide(e, ci, cj);
     if (e.state != Edge::Split) return -1;
     *splitLevel = std::max(*splitLevel, int(e.level));
@@ -274,7 +291,10 @@ class Dicer {
       displace(m);
       e.mid = m;
       e.firstCopy = copy;
-      const Edge half{0, 0.5f * e.uvLength, kNone, uint16_t(e.level + 1), Edge::Undecided};
+      Edge half;
+      half.uvLength = 0.5f * e.uvLength;
+      half.level = uint16_t(e.level + 1);
+      half.sides = e.sides;  // each side of the edge is a side of both halves
       edges_.emplace(pairKey(ci, m), half);
       edges_.emplace(pairKey(m, cj), half);
       return int(m);
@@ -291,28 +311,36 @@ class Dicer {
     Edge e;
     e.uvLength = glm::length(out_.uvs[a] - out_.uvs[b]);
     e.level = uint16_t(std::min(level, 0xffff));
-    edges_.emplace(pairKey(canon_[a], canon_[b]), e);
+    e.sides = 2;  // the two triangles the split made on either side of it
+    auto [it, inserted] = edges_.emplace(pairKey(canon_[a], canon_[b]), e);
+    if (!inserted) it->second.sides = uint8_t(std::min(it->second.sides + 2, 255));  // coincident
   }
 
-  // Achieved lengths: the final edges are the welded ones left whole.
-  void measure(DicedMeshReport* report) const {
-    report->onScreenEdgePixels.clear();
-    report->atMaxDepth = 0;
+  // One triangle is done with the edge; once all are, its length is recorded (if it stayed
+  // whole) and its entry freed, so the table holds only the edges still in the work list.
+  void retireSide(uint64_t key) {
+    auto it = edges_.find(key);
+    Edge& e = it->second;
+    if (++e.done < e.sides) return;
+    if (e.state != Edge::Split && report_) record(key, e);
+    edges_.erase(it);
+  }
+
+  // Achieved length of an edge left whole, if on screen: both ends in front of the camera,
+  // one inside the frame.
+  void record(uint64_t key, const Edge& e) {
+    const uint32_t i = uint32_t(key >> 32), j = uint32_t(key);
     const float w = float(camera_.width()), h = float(camera_.height());
     auto inFrame = [&](const glm::vec2& f) {
       return f.x >= 0 && f.x <= w && f.y >= 0 && f.y <= h;
     };
-    for (const auto& [key, e] : edges_) {
-      if (e.state == Edge::Split) continue;
-      const uint32_t i = uint32_t(key >> 32), j = uint32_t(key);
-      glm::vec2 fi, fj;
-      if (!camera_.project(displaced_[i], &fi) || !camera_.project(displaced_[j], &fj)) continue;
-      if (!inFrame(fi) && !inFrame(fj)) continue;
-      // The same function the decision used, on the same points: within the rate unless capped.
-      const float px = edgePixels(displaced_[i], displaced_[j]);
-      report->onScreenEdgePixels.push_back(px);
-      if (e.state == Edge::AtMaxDepth && px > options_.rate) ++report->atMaxDepth;
-    }
+    glm::vec2 fi, fj;
+    if (!camera_.project(displaced_[i], &fi) || !camera_.project(displaced_[j], &fj)) return;
+    if (!inFrame(fi) && !inFrame(fj)) return;
+    // The function the decision used, on the same points: within the rate unless capped.
+    const float px = edgePixels(displaced_[i], displaced_[j]);
+    edgePixels_.push_back(px);
+    if (e.state == Edge::AtMaxDepth && px > options_.rate) ++atMaxDepth_;
   }
 
   // Moves every copy to its welded point's displaced position, then the shading normals.
@@ -373,6 +401,9 @@ class Dicer {
   CountedMap<uint64_t, Edge> edges_;             // welded vertex pair → decision
   CountedMap<uint64_t, uint32_t> copyMidpoints_;  // further copies' midpoints (seams)
   CountedVector<Tri> work_;
+  DicedMeshReport* report_ = nullptr;
+  CountedVector<float> edgePixels_;  // achieved lengths of the retired on-screen edges
+  size_t atMaxDepth_ = 0;
 };
 
 // Nearest rank: the smallest value with at least p of the values at or below it.
