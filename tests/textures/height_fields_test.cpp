@@ -173,13 +173,14 @@ TEST(ImageHeight, TexelCentresFeatureSizeAndRelativePaths) {
   for (int i = 0; i < w * hgt; ++i) codes[i] = static_cast<uint16_t>(2000 * i + 7);
   std::filesystem::create_directories(test::scratchPath("maps"));
   test::writeImage(test::scratchPath("maps/height16.png"), w, hgt, 1, codes, OIIO::TypeUInt16);
-  // Relative to baseDir; bilinear reproduces texel values exactly at their centres.
+  // Relative to baseDir; bilinear reproduces texel values exactly at their centres, less the
+  // default midlevel of an image height (0.5 of the scale).
   const auto h =
       make(json{{"type", "image"}, {"file", "maps/height16.png"}, {"interp", "bilinear"}}, 0.01f);
   for (int y = 0; y < hgt; ++y)
     for (int x = 0; x < w; ++x)
       EXPECT_NEAR(h->eval(vec2((x + 0.5f) / w, (y + 0.5f) / hgt), kPoint, kPoint),
-                  0.01f * codes[y * w + x] / 65535.0f, 1e-7f);
+                  0.01f * (codes[y * w + x] / 65535.0f - 0.5f), 1e-7f);
   EXPECT_FLOAT_EQ(h->featureSize(), 1.0f / 8);
   vec2 g;
   EXPECT_FALSE(h->gradient(vec2(0.5f), &g));

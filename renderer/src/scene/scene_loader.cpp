@@ -639,7 +639,8 @@ class Builder {
     bool slotTaken = false;
     const size_t meshCount = scene_.meshes.size();
     for (size_t mi = 0; mi < meshCount; ++mi) {
-      if (scene_.meshes[mi].material != index) continue;
+      // A mesh without UVs has no map to bake; skipReliefWithoutUvs gives it the base.
+      if (scene_.meshes[mi].material != index || scene_.meshes[mi].uvs.empty()) continue;
       struct Group {
         glm::mat3 metric;
         bool mirrored;
