@@ -56,6 +56,48 @@ TEST(RegressDistributions, SidakAndBonferroniLevels) {
   EXPECT_NEAR(familyCriticalZ(1e-3, 256, Correction::Sidak), 4.6162056507702385, 1e-9);
 }
 
+TEST(RegressDistributions, StudentCriticalValuesMatchClosedFormsInTheFarTail) {
+  // ν = 1 (Cauchy): P(|T| > t) = 1 − 2·atan(t)/π, so t = cot(πp/2); ν = 2: P(|T| > t) =
+  // 1 − t/√(t² + 2), so t = √(2(1 − p)² / (p(2 − p))). At the per-pixel levels of the suite.
+  const double pi = std::acos(-1.0);
+  for (double p : {6e-5, 1e-8, 2.7e-9}) {
+    EXPECT_NEAR(studentTwoSidedCritical(p, 1) * std::tan(pi * p / 2), 1.0, 1e-9) << p;
+    EXPECT_NEAR(studentTwoSidedCritical(p, 2) / std::sqrt(2 * (1 - p) * (1 - p) / (p * (2 - p))),
+                1.0, 1e-9)
+        << p;
+  }
+  // 15 degrees of freedom (16 replicas), published (scipy.stats.t.isf) values.
+  EXPECT_NEAR(studentTwoSidedCritical(1e-4, 15), 5.239088211754574, 1e-8);
+  EXPECT_NEAR(studentTwoSidedCritical(1e-6, 15), 7.903233632699105, 1e-8);
+  EXPECT_NEAR(studentTwoSidedCritical(1e-5, 30), 5.299451342153793, 1e-8);
+}
+
+TEST(RegressDistributions, BinomialTailAndTheLevelOfACountingTest) {
+  EXPECT_NEAR(binomialUpperTail(1, 50, 0.03), 1 - std::pow(0.97, 50), 1e-13);
+  EXPECT_NEAR(binomialUpperTail(3, 50, 0.03), 0.18920192463027866, 1e-13);
+  EXPECT_NEAR(binomialUpperTail(10, 9216, 1e-3), 0.44104088789333373, 1e-10);
+  EXPECT_NEAR(binomialUpperTail(4, 4, 0.5), 1.0 / 16, 1e-15);
+  EXPECT_EQ(binomialUpperTail(0, 10, 0.1), 1.0);
+  EXPECT_EQ(binomialUpperTail(11, 10, 0.1), 0.0);
+  // 96×96 pixels, more than 9 failing fails the check, alpha 1e-4: P(Bin(9216, p) >= 10) =
+  // 1e-4 at p = 2.3854088573875605e-4 (scipy.optimize.brentq on scipy.stats.binom.sf), and
+  // the Student-t critical value on 15 dof for a quarter of it (four channels).
+  const double p = perTestLevelAllowing(1e-4, 9216, 9, Correction::Sidak);
+  EXPECT_NEAR(p / 2.3854088573875605e-4, 1.0, 1e-9);
+  EXPECT_NEAR(binomialUpperTail(10, 9216, p), 1e-4, 1e-12);
+  EXPECT_NEAR(studentTwoSidedCritical(p / 4, 15), 5.512550005498809, 1e-8);
+  // Nothing allowed: Šidák / Bonferroni over the tests, as before.
+  EXPECT_EQ(perTestLevelAllowing(1e-4, 9216, 0, Correction::Sidak),
+            perTestLevel(1e-4, 9216, Correction::Sidak));
+  EXPECT_EQ(perTestLevelAllowing(1e-4, 9216, 0, Correction::Bonferroni), 1e-4 / 9216);
+  // Any dependence (Markov): alpha·(allowed + 1) / m.
+  EXPECT_NEAR(perTestLevelAllowing(1e-4, 9216, 9, Correction::Bonferroni), 1e-3 / 9216, 1e-20);
+  // For contrast, Šidák over all 96·96·4 tests as if one failing pixel failed the check: the
+  // Student-t value there is 12.4, a pixel twice as far off.
+  EXPECT_NEAR(studentTwoSidedCritical(perTestLevel(1e-4, 36864, Correction::Sidak), 15),
+              12.414874583998403, 1e-7);
+}
+
 // ---------------------------------------------------------------------------------------
 // Synthetic renders: every pixel and channel is the true value μ(x, y) plus Gaussian noise of
 // known σ; the reference is the mean of K such renders and the variance of that mean is
@@ -67,6 +109,9 @@ struct Synthetic {
   double sigma = 0.02;
   double filmFactor = 3.0;
   double coverage = 1.0;  // A everywhere
+  // A noisy as well: the mean of spp coin flips around 0.5 (an edge pixel), stored and
+  // estimated like R G B.
+  bool noisyCoverage = false;
 };
 
 double trueValue(int x, int y, int c) {
@@ -96,6 +141,11 @@ Reference syntheticReference(const Synthetic& s, uint64_t seed) {
         ref.variance.at(x, y, c) = float(s.sigma * s.sigma / K * chi(rng) / (K - 1));
       }
       ref.mean.at(x, y, 3) = float(s.coverage);
+      if (s.noisyCoverage) {
+        const double sigmaA = std::sqrt(0.25 / s.spp);
+        ref.mean.at(x, y, 3) = float(0.5 + sigmaA / std::sqrt(K) * gauss(rng));
+        ref.variance.at(x, y, 3) = float(sigmaA * sigmaA / K * chi(rng) / (K - 1));
+      }
     }
   roundToHalf(ref.mean, ref.mean.channels);
   roundToHalf(ref.variance, ref.variance.channels);
@@ -120,6 +170,7 @@ Image syntheticRender(const Synthetic& s, uint64_t seed, const double bias[3] = 
         img.at(x, y, 4 + c) = float(s.filmFactor * sigma * sigma * chi(rng) / (s.spp - 1));
       }
       img.at(x, y, 3) = float(s.coverage);
+      if (s.noisyCoverage) img.at(x, y, 3) = float(0.5 + std::sqrt(0.25 / s.spp) * gauss(rng));
     }
   return img;
 }
@@ -161,6 +212,151 @@ TEST(RegressStatistics, MeanZHasUnitSpreadUnderNoChange) {
   const double mean = sum / count, sd = std::sqrt(sum2 / count - mean * mean);
   EXPECT_NEAR(mean, 0.0, 0.15);
   EXPECT_NEAR(sd, 1.0, 0.1);
+}
+
+// The probability that one pixel channel shifted by `shift` true σ fails: |δ + Z| > c·S, with
+// δ = shift/√(1 + 1/K), Z standard normal and S² = χ²_{K−1}/(K−1) the replica estimate of σ²
+// over σ² (a non-central t): Simpson's rule over the χ² density.
+double pixelDetectionProbability(double shift, double critical, int replicas) {
+  const double nu = replicas - 1, delta = shift / std::sqrt(1 + 1.0 / replicas);
+  const double logNorm = -std::lgamma(nu / 2) - nu / 2 * std::log(2.0);
+  auto integrand = [&](double u) {
+    if (u <= 0) return 0.0;
+    const double density = std::exp(logNorm + (nu / 2 - 1) * std::log(u) - u / 2);
+    const double c = critical * std::sqrt(u / nu);
+    return density * 0.5 *
+           (std::erfc((c - delta) / std::sqrt(2.0)) + std::erfc((c + delta) / std::sqrt(2.0)));
+  };
+  const int steps = 4000;
+  const double top = nu + 40 * std::sqrt(2 * nu), h = top / steps;
+  double sum = integrand(0) + integrand(top);
+  for (int i = 1; i < steps; ++i) sum += (i % 2 ? 4 : 2) * integrand(i * h);
+  return sum * h / 3;
+}
+
+TEST(RegressStatistics, PixelCheckIsStudentTOnTheReplicaVariance) {
+  // The critical value: Student-t on K − 1 degrees of freedom at the level that keeps "more
+  // than pixelsAllowed pixels fail" at alpha, split over the four channels.
+  const Synthetic s;
+  const Comparison c = compareToReference(syntheticRender(s, 2), s.spp, syntheticReference(s, 1),
+                                          defaultTolerance());
+  const double pixels = double(s.width) * s.height;
+  EXPECT_EQ(c.pixelsAllowed, 4);  // 0.1 % of 4096
+  EXPECT_EQ(c.pixelDof, s.replicas - 1);
+  EXPECT_NEAR(c.pixelLevel, perTestLevelAllowing(1e-4, pixels, 4, Correction::Sidak), 1e-18);
+  EXPECT_NEAR(c.pixelCritical, studentTwoSidedCritical(c.pixelLevel / 4, s.replicas - 1), 1e-9);
+  EXPECT_NEAR(c.pixelsExpected, c.pixelLevel * pixels, 1e-9);
+}
+
+TEST(RegressStatistics, PixelShiftIsDetectedAtTheRateTheTestStates) {
+  // 16 replicas (the suite's), a film that over-states σ² threefold (as QMC films do), an 8×8
+  // patch of one channel 7 true σ off. Each shifted pixel must fail with the non-central-t
+  // probability, and the pixels check must fail. (A test that divided by the film variance,
+  // or used the normal critical value for every test of the image, sees ~none of them.)
+  Synthetic s;
+  s.replicas = 16;
+  const double shift = 7;
+  int failing = 0, trials = 0, checkFailed = 0;
+  double critical = 0;
+  const int draws = 40;
+  for (int seed = 0; seed < draws; ++seed) {
+    const Reference ref = syntheticReference(s, 21000 + seed);
+    Image render = syntheticRender(s, 23000 + seed);
+    for (int y = 20; y < 28; ++y)
+      for (int x = 30; x < 38; ++x) render.at(x, y, 1) += float(shift * s.sigma);
+    const Comparison c = compareToReference(render, s.spp, ref, defaultTolerance());
+    critical = c.pixelCritical;
+    checkFailed += !c.find("pixels")->passed;
+    for (int y = 20; y < 28; ++y)
+      for (int x = 30; x < 38; ++x) {
+        failing += std::fabs(c.pixelZ[size_t(y) * s.width + x]) > c.pixelCritical;
+        ++trials;
+      }
+  }
+  const double expected = pixelDetectionProbability(shift, critical, s.replicas);
+  const double se = std::sqrt(expected * (1 - expected) / trials);
+  ASSERT_GT(expected, 0.5) << "critical " << critical;
+  EXPECT_NEAR(double(failing) / trials, expected, 4 * se + 0.01)
+      << failing << " of " << trials << " shifted pixels failed, critical " << critical;
+  EXPECT_EQ(checkFailed, draws);
+}
+
+TEST(RegressStatistics, PixelCheckFalseAlarmRateIsItsAlpha) {
+  // Under "no change", over many draws, the pixels check fails at the rate its level says:
+  // with p the per-channel level, a pixel of four noisy channels fails with probability
+  // 1 − (1 − p)⁴ and the check when more than pixelsAllowed do (binomial). At alpha = 0.2 so
+  // the rate is measurable in a few hundred draws; a test far more conservative than it
+  // states (the film variance, or Šidák over every test) fails here as surely as a liberal one.
+  // The film states σ² right here (filmFactor 1), so the render's own variance explains
+  // (exempts) almost no pixel and the rate is the Student-t test's own.
+  Synthetic s;
+  s.width = s.height = 32;
+  s.replicas = 16;
+  s.filmFactor = 1;
+  s.noisyCoverage = true;
+  Tolerance tol;
+  tol.alpha = 0.2;
+  tol.passFraction = 0.99;  // 10 of 1024 pixels allowed
+  const int draws = 600;
+  int failed = 0;
+  double sumFailingPixels = 0, pixelLevel = 0;
+  int64_t allowed = 0;
+  for (int seed = 0; seed < draws; ++seed) {
+    const Comparison c = compareToReference(syntheticRender(s, 31000 + seed), s.spp,
+                                            syntheticReference(s, 33000 + seed), tol);
+    failed += !c.find("pixels")->passed;
+    sumFailingPixels += double(c.pixelsFailed);
+    pixelLevel = c.pixelLevel;
+    allowed = c.pixelsAllowed;
+  }
+  const double pixels = double(s.width) * s.height;
+  const double perPixel = 1 - std::pow(1 - pixelLevel / 4, 4);
+  const double expectedRate = binomialUpperTail(double(allowed + 1), pixels, perPixel);
+  const double rate = double(failed) / draws;
+  const double se = std::sqrt(expectedRate * (1 - expectedRate) / draws);
+  EXPECT_EQ(allowed, 10);
+  EXPECT_LE(expectedRate, tol.alpha);
+  EXPECT_GT(expectedRate, 0.5 * tol.alpha);
+  // At most what the level says, and not far below it (a little, for the exemption below).
+  EXPECT_LE(rate, expectedRate + 4 * se) << failed << " of " << draws << " draws failed";
+  EXPECT_GE(rate, 0.6 * expectedRate) << failed << " of " << draws << " draws failed";
+  EXPECT_LE(rate, tol.alpha + 2 * se);
+  // The mean count of failing pixels: pixels · perPixel (a Poisson-like count, sd ≈ √mean),
+  // a little less where a replica variance that came out low is all that makes |t| large and
+  // the render's own variance explains the difference (~7 % of them at this alpha).
+  const double meanCount = pixels * perPixel, countSe = std::sqrt(meanCount / draws);
+  EXPECT_LE(sumFailingPixels / draws, meanCount + 4 * countSe);
+  EXPECT_GE(sumFailingPixels / draws, 0.85 * meanCount - 4 * countSe);
+}
+
+TEST(RegressStatistics, PixelsTheReplicasSawConstant) {
+  // A region where every replica agreed (variance 0: a sky): the render's own samples decide
+  // whether a difference is a rare event they saw (passes) or a changed value (fails).
+  const Synthetic s;
+  Reference ref = syntheticReference(s, 71);
+  Image render = syntheticRender(s, 72);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < s.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        ref.mean.at(x, y, c) = 0.25f;
+        ref.variance.at(x, y, c) = 0;
+        render.at(x, y, c) = 0.25f;
+        render.at(x, y, 4 + c) = 0;
+      }
+  // One sample of 2.0 among 64 in five pixels: the mean moves by 1.75/64, and the render's
+  // own variance of its mean is ~(1.75/64)².
+  for (int x = 3; x < 60; x += 12) {
+    render.at(x, 5, 0) = float(0.25 + 1.75 / 64);
+    render.at(x, 5, 4) = float(1.75 * 1.75 / 64 / 64);
+  }
+  const Comparison rare = compareToReference(render, s.spp, ref, defaultTolerance());
+  EXPECT_TRUE(rare.find("pixels")->passed) << rare.find("pixels")->summary;
+  EXPECT_EQ(rare.pixelsExplained, 5);
+  // The sky 3 % brighter in a band of 64 pixels, every sample agreeing: a change.
+  for (int x = 0; x < s.width; ++x) render.at(x, 10, 2) = 0.2575f;
+  const Comparison changed = compareToReference(render, s.spp, ref, defaultTolerance());
+  EXPECT_FALSE(changed.find("pixels")->passed) << changed.find("pixels")->summary;
+  EXPECT_GE(changed.pixelsFailed, 64);
 }
 
 TEST(RegressStatistics, BiasOfKSigmaOverRootNInTheImageMeanFails) {

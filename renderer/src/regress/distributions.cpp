@@ -130,4 +130,24 @@ double familyCriticalZ(double alpha, double m, Correction correction) {
   return -normalQuantile(perTestLevel(alpha, m, correction) / 2);
 }
 
+double binomialUpperTail(double k, double m, double p) {
+  if (k <= 0) return 1;
+  if (k > m) return 0;
+  return incompleteBeta(k, m - k + 1, p);
+}
+
+double perTestLevelAllowing(double alpha, double m, double allowed, Correction correction) {
+  allowed = std::max(0.0, std::floor(allowed));
+  if (allowed == 0 || m <= 1) return perTestLevel(alpha, m, correction);
+  if (allowed >= m) return 1;
+  if (correction == Correction::Bonferroni) return std::min(1.0, alpha * (allowed + 1) / m);
+  // The tail rises monotonically in p: bisect on log p.
+  double lo = std::log(perTestLevel(alpha, m, correction)), hi = 0;
+  for (int i = 0; i < 200 && hi - lo > 1e-13; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (binomialUpperTail(allowed + 1, m, std::exp(mid)) > alpha ? hi : lo) = mid;
+  }
+  return std::exp(lo);
+}
+
 }  // namespace relief::regress

@@ -32,4 +32,15 @@ double perTestLevel(double alpha, double m, Correction correction);
 // Two-sided normal critical value for m tests at family-wise level alpha.
 double familyCriticalZ(double alpha, double m, Correction correction);
 
+// P(X >= k) for X ~ Binomial(m, p) (the regularised incomplete beta I_p(k, m − k + 1)).
+double binomialUpperTail(double k, double m, double p);
+
+// The per-test level p for a family of m tests that fails when MORE than `allowed` of them
+// reject, so that the family's false-positive rate is at most alpha:
+//   Šidák:      independent tests: the p with P(Binomial(m, p) > allowed) = alpha (any tests
+//               with rejection probabilities <= p and independent are dominated by it);
+//   Bonferroni: any dependence: Markov's inequality, p = alpha·(allowed + 1) / m.
+// allowed = 0 gives perTestLevel(alpha, m, correction) exactly.
+double perTestLevelAllowing(double alpha, double m, double allowed, Correction correction);
+
 }  // namespace relief::regress

@@ -417,6 +417,8 @@ json caseResultToJson(const CaseResult& r) {
         {"outlier_terms", c.outlierTerms},
         {"noise_ratio", num(c.noiseRatio)},
         {"pixels", {num(c.pixelCritical), c.pixelsFailed, c.pixelsAllowed, num(c.maxAbsPixelZ)}},
+        {"pixels_t",
+         {num(c.pixelLevel), num(c.pixelDof), num(c.pixelsExpected), c.pixelsExplained}},
         {"mean_critical", num(c.meanCritical)},
         {"mean_dof", num(c.meanDof)},
         {"mean_reference", arr(c.meanReference, 4)},
@@ -467,6 +469,10 @@ CaseResult caseResultFromJson(const json& j, const RegressionCase* spec) {
   c.pixelsFailed = cj["pixels"][1];
   c.pixelsAllowed = cj["pixels"][2];
   c.maxAbsPixelZ = num(cj["pixels"][3]);
+  c.pixelLevel = num(cj["pixels_t"][0]);
+  c.pixelDof = num(cj["pixels_t"][1]);
+  c.pixelsExpected = num(cj["pixels_t"][2]);
+  c.pixelsExplained = cj["pixels_t"][3];
   c.meanCritical = num(cj["mean_critical"]);
   c.meanDof = num(cj["mean_dof"]);
   for (int i = 0; i < 4; ++i) {
@@ -532,6 +538,9 @@ json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results) {
           {"pixel_critical", c.pixelCritical},
           {"pixels_failed", c.pixelsFailed},
           {"pixels_allowed", c.pixelsAllowed},
+          {"pixels_expected", c.pixelsExpected},
+          {"pixel_dof", c.pixelDof},
+          {"pixels_explained", c.pixelsExplained},
           {"max_abs_pixel_z", finiteOr(c.maxAbsPixelZ)},
           {"mean_z",
            {finiteOr(c.meanZ[0]), finiteOr(c.meanZ[1]), finiteOr(c.meanZ[2]),

@@ -84,6 +84,11 @@ constexpr double kHalfVarianceResolution = 0x1p-25;
 // variance of its own than theirs, drew a rare event (a firefly) that none of them did.
 constexpr double kRareEventZ = 4.0;
 
+// Per-pixel check: a difference within this many of the render's own standard errors is
+// explained by what its own samples saw (a firefly of up to three rare samples gives
+// |T − R| / √V_T ≈ √3 < 2), so it does not fail the pixel (statistics.h).
+constexpr double kOwnVarianceExplains = 2.0;
+
 }  // namespace
 
 double filmToReplicaVarianceRatio(const std::vector<float>& filmVariance,
@@ -223,7 +228,15 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
   out.filmToReplicaVariance = filmToReplicaVarianceRatio(filmVariance, refVar, K);
 
   std::vector<Terms> terms(size_t(pixelCount) * kChannels);
-  out.pixelCritical = familyCriticalZ(tol.alpha, double(pixelCount) * kChannels, tol.correction);
+  // The pixels check fails when more than `pixelsAllowed` pixels fail: the per-pixel level is
+  // set for that rule (not for "any pixel fails"), then split over the 4 channels by the union
+  // bound, and the critical value is Student-t on the replicas' K − 1 degrees of freedom.
+  out.pixelsAllowed = int64_t(std::floor((1.0 - tol.passFraction) * double(pixelCount) + 1e-9));
+  out.pixelLevel = perTestLevelAllowing(tol.alpha, double(pixelCount), double(out.pixelsAllowed),
+                                        tol.correction);
+  out.pixelDof = K - 1;
+  out.pixelCritical = studentTwoSidedCritical(out.pixelLevel / kChannels, out.pixelDof);
+  out.pixelsExpected = out.pixelLevel * double(pixelCount);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       const size_t p = size_t(y) * w + x;
@@ -253,12 +266,24 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
           if (rareEvent && finite[p]) ++out.outlierTerms;
         }
         if (!finite[p]) continue;
+        // t: Var[T − R] = σ²(1 + 1/K) estimated by K·V_R·(1 + 1/K), plus the floor and the
+        // rounding; ownZ: the same difference in the render's own standard errors.
         const double floor = tol.sigmaFloor * std::max(std::fabs(T), std::fabs(R));
-        const double var =
-            std::max(VT, t.renderVar) + t.referenceVar + floor * floor + t.quantisation;
+        const double extra = floor * floor + t.quantisation;
+        const double tVar = (K + 1) * t.referenceVar + extra;
+        const double ownVar = VT + t.referenceVar + extra;
         double z = 0;
-        if (t.difference != 0)
-          z = var > 0 ? t.difference / std::sqrt(var) : INFINITY * t.difference;
+        if (t.difference != 0) {
+          const double tz = t.difference / std::sqrt(tVar);
+          const double ownZ = t.difference / std::sqrt(ownVar);
+          // The score fails (|z| > critical) exactly when both do; where the render's own
+          // variance explains the difference it is scaled down to show by how much it passes.
+          z = std::fabs(tz) <= out.pixelCritical * std::fabs(ownZ) / kOwnVarianceExplains
+                  ? tz
+                  : out.pixelCritical * ownZ / kOwnVarianceExplains;
+          if (std::fabs(tz) > out.pixelCritical && std::fabs(ownZ) <= kOwnVarianceExplains)
+            ++out.pixelsExplained;
+        }
         t.pixelZ = z;
         if (std::fabs(z) > std::fabs(worstZ)) worstZ = float(z);
         worstAbs = std::max(worstAbs, float(std::fabs(t.difference)));
@@ -273,16 +298,19 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
       out.maxAbsPixelZ = std::max(out.maxAbsPixelZ, double(std::fabs(worstZ)));
       if (std::fabs(worstZ) > out.pixelCritical) ++out.pixelsFailed;
     }
-  out.pixelsAllowed = int64_t(std::floor((1.0 - tol.passFraction) * double(pixelCount) + 1e-9));
   {
     Check c{"pixels", out.pixelsFailed <= out.pixelsAllowed, !absoluteMode, ""};
     c.summary = format(
-        "%lld of %lld pixels beyond |z| > %.2f (%s, alpha %g over %lld tests; "
-        "allowed %lld, pass fraction %g); max |z| %.2f",
+        "%lld of %lld pixels beyond |t| > %.2f (allowed %lld, pass fraction %g; Student-t, "
+        "%.0f dof, %s, alpha %g: at most %.2g expected with nothing changed); max |z| %.2f",
         (long long)out.pixelsFailed, (long long)pixelCount, out.pixelCritical,
-        tol.correction == Correction::Sidak ? "Sidak" : "Bonferroni", tol.alpha,
-        (long long)(pixelCount * kChannels), (long long)out.pixelsAllowed, tol.passFraction,
+        (long long)out.pixelsAllowed, tol.passFraction, out.pixelDof,
+        tol.correction == Correction::Sidak ? "Sidak" : "Bonferroni", tol.alpha, out.pixelsExpected,
         out.maxAbsPixelZ);
+    if (out.pixelsExplained)
+      c.summary +=
+          format("; %lld pixel channel(s) beyond it explained by the render's own variance",
+                 (long long)out.pixelsExplained);
     out.checks.push_back(c);
   }
 

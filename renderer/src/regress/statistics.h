@@ -20,13 +20,41 @@
 //   coverage   where the reference's coverage is certain (A exactly 0 or 1 over the pixel's 3×3
 //              neighbourhood: all K·n samples of nine pixels agreed) the render's A is identical
 //              (hard; `coverage_mismatches` pixels may differ).
-//   pixels     per pixel and channel (R G B A): z = (T − R) / √(max(V_T, K·V_R) + V_R + f²),
-//              f = sigma_floor·max(|T|, |R|). max() is the guard against heavy tails: a firefly
-//              in the render raises its own V_T (a single outlier gives |z| ≈ 1), and a render
-//              that happened to see no variation cannot shrink the reference-based estimate.
-//              A pixel fails when any channel exceeds the Šidák (or Bonferroni) critical value
-//              for α over all w·h·4 tests; the check fails when more than 1 − pass_fraction of
-//              the pixels fail. This catches local changes (a moved highlight), not small biases.
+//   pixels     per pixel and channel (R G B A) the Student-t statistic on the replicas:
+//                  t = (T − R) / √((K + 1)·V_R + f² + q),
+//              (K + 1)·V_R = K·V_R·(1 + 1/K), the replica estimate of Var[T − R] on K − 1
+//              degrees of freedom; f = sigma_floor·max(|T|, |R|), q the half-float rounding
+//              (both only widen it). Under "no change" and Gaussian pixel means t is exactly
+//              Student-t with K − 1 dof (T, R and V_R are independent), so the critical value is
+//              the t quantile, not the normal one (at 16 replicas and the level below the
+//              normal value would flag 19 times too many pixels). The film's variance is not
+//              part of the estimate: for a QMC render it over-states σ² 2-8× (per pixel 0.5× to
+//              20×+), so dividing by the larger of the two (the former max(V_T, K·V_R)) put a
+//              pixel's threshold at 5.95·√(ρ + 1/K) true σ: 10 σ where the film says ρ = 3.
+//              Fireflies: a render sample the K replicas never drew raises T far beyond the
+//              replicas' spread, and its own V_T with it (one outlier f in n samples moves T by
+//              ≈ f/n with V_T ≈ (f/n)²). So a pixel channel fails only if also
+//              |T − R| / √(V_T + V_R + f² + q) > 2: the render's own samples do not explain the
+//              difference (m rare samples give ≈ √m; of the 408 pixel channels beyond the t
+//              critical value in the quick suite's renders at seed 1, 407 are below 2 and 402
+//              below 1.5, their film/replica variance 8× to 16 000× where the images' medians
+//              are 1.4-8×; the other is plain noise, ratio 6×). That exemption can only
+//              remove failures, so the level below holds; its price is power where the film
+//              over-states the variance by ρ > 8 (smooth regions): there a change must exceed
+//              2√ρ true σ. Where the replicas saw no variance at all (V_R below what half floats
+//              hold: a sky, a black shadow) t is large for any difference, so the render's own
+//              variance decides: a rare event it saw passes, a changed constant fails.
+//              The check fails when more than A = floor((1 − pass_fraction)·w·h) pixels fail,
+//              and the per-pixel level p is set for that rule: with pixels independent (each
+//              has its own scramble and samples), the count of failing pixels is at most
+//              Binomial(w·h, p), and p solves P(count > A) = α (Šidák; Bonferroni: Markov's
+//              bound p = α(A + 1)/(w·h), any dependence). A = 0 is the Šidák/Bonferroni level
+//              over all pixels. A pixel fails when any channel does: p/4 per channel (union
+//              bound). 96×96, α = 1e-4, A = 9: p = 2.39e-4 (2.2 pixels expected), critical t
+//              5.51 on 15 dof: a channel 5.6 true σ off fails half the time, 7.5 σ 90 % of the
+//              time; Šidák over all 36 864 tests would need t 12.4. This catches local changes (a
+//              moved edge, a changed highlight); a small bias spread over many pixels is for the
+//              aggregates.
 //   mean       the image mean per channel, z = Δ / SE with SE² = Σ_p (v_p + V_R,p) / N², where
 //              v_p = K·V_R,p, the replica estimate — except where the reference saw no variation,
 //              or where the render is more than 4 replica standard deviations off with a larger
@@ -106,10 +134,16 @@ struct Comparison {
   int64_t outlierTerms = 0;
   double noiseRatio = 0;  // filmToReplicaVariance / the reference's, 0 when unknown
 
-  double pixelCritical = 0;  // |z| beyond this fails a pixel
+  double pixelCritical = 0;   // |z| beyond this fails a pixel
+  double pixelLevel = 0;      // per-pixel false-positive rate behind it
+  double pixelDof = 0;        // Student-t degrees of freedom: replicas − 1
+  double pixelsExpected = 0;  // at most this many failing pixels expected with nothing changed
   int64_t pixelsFailed = 0, pixelsAllowed = 0;
+  int64_t pixelsExplained = 0;  // pixel channels beyond |t| that the render's own variance explains
   double maxAbsPixelZ = 0;
-  std::vector<float> pixelZ;  // per pixel (row-major): the signed z of the worst channel
+  // Per pixel (row-major), of the worst channel: t, scaled down where the render's own variance
+  // explains the difference, so that |z| > pixelCritical exactly when the pixel fails.
+  std::vector<float> pixelZ;
 
   double meanCritical = 0, meanDof = 0;
   double meanReference[4] = {0, 0, 0, 0}, meanRender[4] = {0, 0, 0, 0}, meanZ[4] = {0, 0, 0, 0};
