@@ -184,7 +184,7 @@ TEST(ImageHeight, TexelCentresFeatureSizeAndRelativePaths) {
   EXPECT_FLOAT_EQ(h->featureSize(), 1.0f / 8);
   vec2 g;
   EXPECT_FALSE(h->gradient(vec2(0.5f), &g));
-  EXPECT_STREQ(h->describe(), "image('height16.png' 8x4) x 0.01");
+  EXPECT_STREQ(h->describe(), "image('height16.png' 8x4) x 0.01, midlevel 0.5");
 
   // The plain-string form reads the same file (default smart bicubic: close, smoothed).
   const auto s = make(json("maps/height16.png"), 0.01f);
@@ -196,7 +196,8 @@ TEST(ImageHeight, TexelCentresFeatureSizeAndRelativePaths) {
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 32; ++x) ramp[y * 32 + x] = 0.25f + 0.5f * x / 31.0f;
   test::writeImage(test::scratchPath("ramp_height.exr"), 32, 32, 1, ramp, OIIO::TypeFloat);
-  const auto r = make(json{{"type", "image"}, {"file", "ramp_height.exr"}, {"wrap", "clamp"}});
+  const auto r = make(
+      json{{"type", "image"}, {"file", "ramp_height.exr"}, {"wrap", "clamp"}, {"midlevel", 0}});
   EXPECT_NEAR(r->eval(vec2(10.5f / 32, 0.5f), kPoint, kPoint), 0.25f + 0.5f * 10 / 31.0f, 1e-5f);
   EXPECT_NEAR(r->eval(vec2(10.0f / 32, 0.5f), kPoint, kPoint), 0.25f + 0.5f * 9.5f / 31.0f, 1e-5f);
 }
