@@ -81,6 +81,28 @@ TEST(SeedMethods, HeadOnParallaxAndPomShadeAsBump) {
   EXPECT_LT(e.energy, 0.97);
 }
 
+// These two tests compare shading inside the plane's outline against the sky, as relief did
+// before the geometric mismatch: without the centre-ray channels compareImages falls back to
+// coverage, so the parallax shift of the visible points (which the mismatch counts as geometry,
+// and which parallax and pom exist to imitate) stays in the interior.
+Image coverageOnly(Image image) {
+  std::vector<size_t> keep;
+  for (size_t c = 0; c < image.channels.size(); ++c)
+    if (!isSurfaceChannel(image.channels[c])) keep.push_back(c);
+  Image out = image;
+  out.channels.clear();
+  for (size_t c : keep) out.channels.push_back(image.channels[c]);
+  out.pixels.clear();
+  const size_t nc = image.channels.size();
+  for (size_t i = 0; i < size_t(image.width) * image.height; ++i)
+    for (size_t c : keep) out.pixels.push_back(image.pixels[i * nc + c]);
+  return out;
+}
+
+ImageErrors compareCoverageOnly(const Image& reference, const Image& test) {
+  return compareImages(coverageOnly(reference), coverageOnly(test));
+}
+
 TEST(SeedMethods, AtALowViewPomIsClosestToDisplacementAndParallaxBetween) {
   TempDir dir("relief-seed");
   const json scene = bumpsPlane(25, 30, 4.0);
@@ -88,7 +110,7 @@ TEST(SeedMethods, AtALowViewPomIsClosestToDisplacementAndParallaxBetween) {
   double interior[3];
   const ReliefMethod methods[3] = {ReliefMethod::Bump, ReliefMethod::Parallax, ReliefMethod::Pom};
   for (int i = 0; i < 3; ++i) {
-    const ImageErrors e = compareImages(truth.image, render(scene, methods[i], dir).image);
+    const ImageErrors e = compareCoverageOnly(truth.image, render(scene, methods[i], dir).image);
     interior[i] = e.interiorRmse;
     std::printf("25 deg: %-8s interior RMSE %.4f over %lld pixels\n", reliefMethodName(methods[i]),
                 e.interiorRmse, static_cast<long long>(e.interiorPixels));
@@ -109,8 +131,8 @@ TEST(SeedMethods, HybridHasDisplacementsOutlineWithFewerTriangles) {
   const RenderResult truth = render(scene, ReliefMethod::Displacement, dir, 1.0f);
   const RenderResult bump = render(scene, ReliefMethod::Bump, dir);
   const RenderResult hybrid = render(scene, ReliefMethod::Hybrid, dir, 4.0f);
-  const ImageErrors eb = compareImages(truth.image, bump.image);
-  const ImageErrors eh = compareImages(truth.image, hybrid.image);
+  const ImageErrors eb = compareCoverageOnly(truth.image, bump.image);
+  const ImageErrors eh = compareCoverageOnly(truth.image, hybrid.image);
   std::printf(
       "triangles: displacement %zu, hybrid %zu; RMSE bump %.4f hybrid %.4f; IoU bump "
       "%.4f hybrid %.4f\n",
