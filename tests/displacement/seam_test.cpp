@@ -98,5 +98,29 @@ TEST(DisplacementSeams, CubeWithUnequalUvIslandsStaysClosed) {
     }
 }
 
+// Dicing and rendering do not depend on the thread count: the same diced mesh and the same
+// pixels with one thread and with two.
+TEST(DisplacementSeams, SameMeshAndPixelsWhateverTheThreadCount) {
+  TempDir dir("relief-seams-threads");
+  writeGltf(dir / "cube.gltf", islandCube(), false);
+  const Scene scene = loadScene(
+      writeSceneFile(dir / "scene.json", insideCubeScene("displacement", {0, 0, 1}, {0, 1, 0})));
+  std::vector<Image> images;
+  std::vector<Mesh> meshes;
+  for (int threads : {1, 2}) {
+    RenderOptions options;
+    options.quiet = true;
+    options.threads = threads;
+    Renderer renderer(scene, options);
+    meshes.push_back(*renderer.geometry().records().front().mesh);
+    RenderStats stats;
+    images.push_back(renderer.render(&stats));
+  }
+  EXPECT_EQ(meshes[0].indices, meshes[1].indices);
+  EXPECT_EQ(meshes[0].positions, meshes[1].positions);
+  EXPECT_EQ(meshes[0].normals, meshes[1].normals);
+  EXPECT_TRUE(bitIdentical(images[0], images[1]));
+}
+
 }  // namespace
 }  // namespace relief::test

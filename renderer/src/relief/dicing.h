@@ -4,11 +4,14 @@
 // ordinary Embree triangles (the fast path, robust traversal, exact triangle counts and memory
 // in --stats), the split rule is one we can test for watertightness, and the same vertices
 // feed the shading normals. Measured on scenes/flagship.json at 480x320, dicing rate 1
-// (`relief bench scenes/flagship.json --json`, 2 cores): 3,970 → 1,294,854 triangles, dicing
-// 2.3 s, BVH build 0.31 s, 148 MB of meshes + BVH, and the render itself 2.1x the time of
-// no relief — against 4.7x for bump and 2.7x for normal mapping (their filtered texture
-// lookups) in the same run. Embree's subdivision path was not measured against it.
-// (Those figures predate the displaced-length rule below.)
+// (`relief bench scenes/flagship.json --json`, 2 cores), before the rule below measured edges
+// after displacement: 3,970 → 1,294,854 triangles, dicing 2.3 s, BVH build 0.31 s, 148 MB of
+// meshes + BVH, and the render itself 2.1x the time of no relief — against 4.7x for bump and
+// 2.7x for normal mapping (their filtered texture lookups) in the same run. With it
+// (`relief render scenes/flagship.json --relief displacement --spp 1 --stats`): 2,292,988
+// triangles, 69 MB of meshes + 196 MB of Embree, 54 MB of dicing tables at their peak, the
+// p99 edge 0.98 px (2,929 of 2.6 M on-screen edges — 2,685 on the ball, 244 on the 8x8
+// floor's two triangles — stop at the depth cap of 12, up to 3.6 px). Embree's subdivision path was not measured against it.
 //
 // Rule: an edge is split at its midpoint while
 //   - its projection in the render camera *after displacement* is longer than `rate` pixels

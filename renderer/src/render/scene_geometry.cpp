@@ -88,8 +88,6 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
   for (const auto& [i, m] : dicedOf) stats.trianglesAfter += m.triangleCount();
   stats.rateUsed = options.rate;
   summariseEdgePixels(std::move(edgePixels), &stats);
-  // Edges at max depth were compared with the rate used; over the requested rate they count.
-  stats.edgesAtMaxDepth = std::min(stats.edgesAtMaxDepth, stats.edgesOverRate);
   if (before > 0) {
     const std::string shortfall = dicingShortfall(stats, reliefMethodName(scene.render.relief));
     if (!shortfall.empty()) warnOnce(scene.path + ": " + shortfall);
