@@ -3,14 +3,13 @@
 // for every method (finite, the reference scoring a perfect match against itself) and the
 // side-by-side compare.png; bad requests (an unknown method, a scene without relief) must
 // exit 2 with a message and write no report.
+#include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-#include <OpenImageIO/imageio.h>
 
 #include "render/image_io.h"
 #include "support/cli_helpers.h"
@@ -273,7 +272,8 @@ TEST_F(CompareCli, MemoryCountsGeometryEmbreeDicingAndTextures) {
       maps.push_back(entry.path());
   ASSERT_EQ(maps.size(), 1u);
   EXPECT_GT(mipChainBytesOf(maps.front().string()), heightBytes);
-  EXPECT_EQ(methods["normal"]["texture_bytes"].get<size_t>(), mipChainBytesOf(maps.front().string()));
+  EXPECT_EQ(methods["normal"]["texture_bytes"].get<size_t>(),
+            mipChainBytesOf(maps.front().string()));
   // Only displacement dices, and only it reports the achieved edge lengths.
   EXPECT_GT(methods["displacement"]["dicing_peak_bytes"].get<size_t>(), 0u);
   for (const char* method : {"none", "bump", "normal"}) {

@@ -96,9 +96,10 @@ TEST(DicingEdgeBound, DisplacedEdgesAreWithinTheRate) {
     const float p99 = nearestRank(px, 0.99), worst = *std::max_element(px.begin(), px.end());
     const size_t over =
         size_t(std::count_if(px.begin(), px.end(), [&](float x) { return x > rate; }));
-    std::printf("rate %.0f: %zu triangles, %zu on-screen edges, median %.3f p99 %.3f max %.3f px, "
-                "%zu over the rate\n",
-                rate, diced.triangleCount(), px.size(), nearestRank(px, 0.5), p99, worst, over);
+    std::printf(
+        "rate %.0f: %zu triangles, %zu on-screen edges, median %.3f p99 %.3f max %.3f px, "
+        "%zu over the rate\n",
+        rate, diced.triangleCount(), px.size(), nearestRank(px, 0.5), p99, worst, over);
     EXPECT_LE(p99, rate);
     EXPECT_LE(worst, rate);
     // The stats are the same measurement.
@@ -132,8 +133,13 @@ TEST(DicingEdgeBound, RenderStatsCarryTheAchievedEdgeLengths) {
   test::TempDir dir("relief-edges");
   json scene = {
       {"render",
-       {{"width", 80}, {"height", 64}, {"spp", 1}, {"integrator", "whitted"},
-        {"relief", "displacement"}, {"dicing_rate", 1}, {"dicing_max_depth", 3}}},
+       {{"width", 80},
+        {"height", 64},
+        {"spp", 1},
+        {"integrator", "whitted"},
+        {"relief", "displacement"},
+        {"dicing_rate", 1},
+        {"dicing_max_depth", 3}}},
       {"camera", {{"position", {0, 2.4, 2.2}}, {"look_at", {0, 0, 0}}, {"fov", 50}}},
       {"materials",
        {{"steep",
@@ -153,8 +159,9 @@ TEST(DicingEdgeBound, RenderStatsCarryTheAchievedEdgeLengths) {
     ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
     std::ifstream in(stats);
     const json s = json::parse(in);
-    for (const char* key : {"dicing_rate_requested", "dicing_edge_px_median", "dicing_edge_px_p99",
-                            "dicing_edge_px_max", "dicing_edges_on_screen", "dicing_edges_over_rate"})
+    for (const char* key :
+         {"dicing_rate_requested", "dicing_edge_px_median", "dicing_edge_px_p99",
+          "dicing_edge_px_max", "dicing_edges_on_screen", "dicing_edges_over_rate"})
       ASSERT_TRUE(s.contains(key) && s[key].is_number()) << key << " in " << s.dump();
     EXPECT_EQ(s["dicing_rate_requested"].get<double>(), 1.0);
     EXPECT_GT(s["dicing_edges_on_screen"].get<double>(), 100);

@@ -86,15 +86,18 @@ TEST(ReliefWithoutUvs, IsSkippedForEveryMethodWithOneWarning) {
   auto scene = [&](const std::string& method) {
     return json{
         {"render",
-         {{"width", 40}, {"height", 32}, {"spp", 2}, {"integrator", "whitted"}, {"relief", method}}},
+         {{"width", 40},
+          {"height", 32},
+          {"spp", 2},
+          {"integrator", "whitted"},
+          {"relief", method}}},
         {"camera", {{"position", {1.4, 1.1, 1.8}}, {"look_at", {0, 0, 0}}, {"fov", 40}}},
         {"materials",
          {{"rough",
            {{"type", "diffuse"},
             {"color", 0.6},
             // h(0, 0) = 0.08 everywhere: a uniform offset if the relief were applied.
-            {"relief",
-             {{"height", {{"type", "constant"}, {"value", 1}}}, {"scale", 0.08}}}}}}},
+            {"relief", {{"height", {{"type", "constant"}, {"value", 1}}}, {"scale", 0.08}}}}}}},
         {"lights", {{{"type", "directional"}, {"direction", {-0.5, -1, -0.3}}, {"irradiance", 2}}}},
         {"objects", {{{"type", "gltf"}, {"file", "bare.gltf"}, {"material", "rough"}}}}};
   };

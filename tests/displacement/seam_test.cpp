@@ -90,10 +90,11 @@ TEST(DisplacementSeams, CubeWithUnequalUvIslandsStaysClosed) {
       int escaped = 0;
       for (int y = 0; y < image.height; ++y)
         for (int x = 0; x < image.width; ++x) escaped += image.at(x, y, r) > 1e-3f;
-      std::printf("%s view (%g, %g, %g): %zu triangles, %zu boundary edges, V-E+F = %lld, "
-                  "%d pixels see the environment\n",
-                  method, lookAt.x, lookAt.y, lookAt.z, diced.triangleCount(), topology.boundary,
-                  topology.euler(), escaped);
+      std::printf(
+          "%s view (%g, %g, %g): %zu triangles, %zu boundary edges, V-E+F = %lld, "
+          "%d pixels see the environment\n",
+          method, lookAt.x, lookAt.y, lookAt.z, diced.triangleCount(), topology.boundary,
+          topology.euler(), escaped);
       EXPECT_EQ(escaped, 0) << "pixels that see the environment through the surface";
     }
 }

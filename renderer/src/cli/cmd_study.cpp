@@ -245,7 +245,7 @@ struct Rendered {
   RenderStats stats;
   double totalSeconds = 0;
   size_t memoryBytes = 0;  // MemoryAccount::total, as compare.json's peak_memory_bytes
-  float dicingRate = 0;  // as rendered (the study's, else the scene's)
+  float dicingRate = 0;    // as rendered (the study's, else the scene's)
 };
 
 Rendered renderVariant(const StudyScene& from, const json& sceneJson, const SceneOverrides& ov,

@@ -114,7 +114,8 @@ class Dicer {
     {
       CountedMap<glm::vec3, uint32_t, PositionHash, PositionEq> first{
           Counted<std::pair<const glm::vec3, uint32_t>>(&bytes_)};
-      for (uint32_t v = 0; v < n; ++v) canon_[v] = first.emplace(out_.positions[v], v).first->second;
+      for (uint32_t v = 0; v < n; ++v)
+        canon_[v] = first.emplace(out_.positions[v], v).first->second;
     }
     for (uint32_t v = 0; v < n; ++v) direction_[canon_[v]] += unit(out_.normals[v]);
     for (uint32_t v = 0; v < n; ++v) {
@@ -260,8 +261,8 @@ class Dicer {
 
   // Decides a welded edge from what its copies share.
   void decide(Edge& e, uint32_t ci, uint32_t cj) const {
-    const bool hidesRelief = e.uvLength > feature_ &&
-                             edgePixels(out_.positions[ci], out_.positions[cj]) > options_.rate;
+    const bool hidesRelief =
+        e.uvLength > feature_ && edgePixels(out_.positions[ci], out_.positions[cj]) > options_.rate;
     const bool renderedLong = edgePixels(displaced_[ci], displaced_[cj]) > options_.rate;
     if (!hidesRelief && !renderedLong)
       e.state = Edge::Kept;
@@ -331,9 +332,7 @@ class Dicer {
   void record(uint64_t key, const Edge& e) {
     const uint32_t i = uint32_t(key >> 32), j = uint32_t(key);
     const float w = float(camera_.width()), h = float(camera_.height());
-    auto inFrame = [&](const glm::vec2& f) {
-      return f.x >= 0 && f.x <= w && f.y >= 0 && f.y <= h;
-    };
+    auto inFrame = [&](const glm::vec2& f) { return f.x >= 0 && f.x <= w && f.y >= 0 && f.y <= h; };
     glm::vec2 fi, fj;
     if (!camera_.project(displaced_[i], &fi) || !camera_.project(displaced_[j], &fj)) return;
     if (!inFrame(fi) && !inFrame(fj)) return;
@@ -398,7 +397,7 @@ class Dicer {
   CountedVector<glm::vec3> direction_;
   CountedVector<glm::vec3> displaced_;
   CountedVector<float> vertexHeight_;
-  CountedMap<uint64_t, Edge> edges_;             // welded vertex pair → decision
+  CountedMap<uint64_t, Edge> edges_;              // welded vertex pair → decision
   CountedMap<uint64_t, uint32_t> copyMidpoints_;  // further copies' midpoints (seams)
   CountedVector<Tri> work_;
   DicedMeshReport* report_ = nullptr;
@@ -432,8 +431,8 @@ bool diceAndDisplace(const Mesh& worldMesh, const HeightField& height, const Cam
 
 void summariseEdgePixels(std::vector<float> pixels, DicingStats* stats) {
   stats->edgesOnScreen = pixels.size();
-  stats->edgesOverRate = size_t(std::count_if(
-      pixels.begin(), pixels.end(), [&](float px) { return px > stats->rateRequested; }));
+  stats->edgesOverRate = size_t(std::count_if(pixels.begin(), pixels.end(),
+                                              [&](float px) { return px > stats->rateRequested; }));
   stats->edgePxMax = pixels.empty() ? 0 : *std::max_element(pixels.begin(), pixels.end());
   stats->edgePxP99 = percentile(pixels, 0.99);
   stats->edgePxMedian = percentile(pixels, 0.5);

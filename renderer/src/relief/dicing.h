@@ -11,7 +11,8 @@
 // (`relief render scenes/flagship.json --relief displacement --spp 1 --stats`): 2,292,988
 // triangles, 69 MB of meshes + 196 MB of Embree, 54 MB of dicing tables at their peak, the
 // p99 edge 0.98 px (2,929 of 2.6 M on-screen edges — 2,685 on the ball, 244 on the 8x8
-// floor's two triangles — stop at the depth cap of 12, up to 3.6 px). Embree's subdivision path was not measured against it.
+// floor's two triangles — stop at the depth cap of 12, up to 3.6 px). Embree's subdivision path was
+// not measured against it.
 //
 // Rule: an edge is split at its midpoint while
 //   - its projection in the render camera *after displacement* is longer than `rate` pixels
@@ -71,9 +72,9 @@ struct DicingStats {
   // (DicedMeshReport), nearest-rank percentiles; 0 when nothing was diced.
   size_t edgesOnScreen = 0;
   float edgePxMedian = 0, edgePxP99 = 0, edgePxMax = 0;
-  size_t edgesOverRate = 0;     // on-screen edges longer than the requested rate
-  size_t edgesAtMaxDepth = 0;   // of those, stopped by maxDepth (the rest: the budget)
-  size_t peakBytes = 0;         // the largest DicedMeshReport::peakBytes
+  size_t edgesOverRate = 0;    // on-screen edges longer than the requested rate
+  size_t edgesAtMaxDepth = 0;  // of those, stopped by maxDepth (the rest: the budget)
+  size_t peakBytes = 0;        // the largest DicedMeshReport::peakBytes
 };
 
 // `worldMesh` must be in world space; without normals, the displacement follows its

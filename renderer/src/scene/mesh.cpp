@@ -81,8 +81,8 @@ std::vector<glm::vec3> weldedVertexNormals(const Mesh& mesh) {
   for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
     const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
     // |cross| is twice the area: the sum is area-weighted.
-    const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a],
-                                   mesh.positions[c] - mesh.positions[a]);
+    const glm::vec3 n =
+        glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
     if (!isFinite(n)) continue;
     sum[weld[a]] += n;
     sum[weld[b]] += n;
@@ -164,7 +164,8 @@ void validateMesh(const Mesh& mesh) {
     warnOnce(mesh.name + ": no vertex normals, shading with the flat geometric normal");
   }
   if (mesh.uvs.empty()) {
-    warnOnce(mesh.name + ": no texture coordinates, textures see uv = (0, 0) (a relief is skipped)");
+    warnOnce(mesh.name +
+             ": no texture coordinates, textures see uv = (0, 0) (a relief is skipped)");
   } else if (degenerateUvTriangles > 0) {
     warnOnce(mesh.name + ": " + std::to_string(degenerateUvTriangles) + " of " +
              std::to_string(mesh.triangleCount()) +

@@ -42,8 +42,10 @@ struct RenderSettings {
   ReliefMethod relief = ReliefMethod::None;
   float dicingRate = 1.0f;        // pixels per edge, for displacement
   float hybridDicingRate = 4.0f;  // pixels per edge, for hybrid's coarse mesh
-  int dicingMaxDepth = 12;        // halvings per base edge (DicingOptions::maxDepth)
-  int dicingMaxTriangles = 16 << 20;  // over the scene; the rate coarsens to fit
+  // The dicer's caps: halvings per base edge, and triangles over the scene (over it, the rate
+  // coarsens until the dicing fits).
+  int dicingMaxDepth = 12;
+  int dicingMaxTriangles = 16 << 20;
   ShadowTerminatorFix shadowTerminator = ShadowTerminatorFix::Hanika;
 };
 

@@ -559,7 +559,6 @@ class Builder {
     }
   }
 
-
   void applyRelief(MaterialSlot& slot, const json& baseSpec, const json& relief,
                    const std::string& where) {
     if (!relief.is_object() || !relief.contains("height"))
