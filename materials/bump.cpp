@@ -40,9 +40,9 @@
 //    of the filtered lookup itself, returned by the same TextureSystem call as h (one lookup
 //    instead of four or five); fields that cannot differentiate their lookup (procedural
 //    ones) fall back to finite differences. Where the map is magnified (bicubic) it is the
-//    slope "central" finds, to under 1%; where it is minified OIIO differentiates the
-//    bilinear interpolation between MIP texels, a staircase around that slope (mean 8% of
-//    the largest slope at 2 texels per pixel: tests/textures/height_fields_test.cpp).
+//    slope "central" finds, to under 1%; where it is minified, the MIP levels' slopes
+//    interpolated like the heights (mean 2%, worst 3.5% of the largest slope from "central"
+//    at 2 texels per pixel: tests/textures/height_fields_test.cpp).
 //  * Every height lookup is filtered over the hit's footprint (sp.duvdx(), sp.duvdy()); a
 //    non-finite footprint becomes a point lookup.
 //  * The shading frame's s follows P'_u, so anisotropic materials turn with the bumps.

@@ -6,7 +6,9 @@
 //  * Height/*      HeightField::eval of the flagship's heights: the tiles.png image height
 //                  (OIIO TextureSystem) with a point footprint, a small magnified footprint
 //                  (~0.5 texel) and a big minified, anisotropic one (2 × 16 texels: OIIO's
-//                  8-probe cap); and the procedural "bumps" and "noise" fields.
+//                  8-probe cap); and the procedural "bumps" and "noise" fields. Image
+//                  lookups take relief's in-memory fast path (textures/mip_sampler.h);
+//                  *_oiio the same lookups through OIIO's TextureSystem alone.
 //  * Texture/*     Texture::eval of the 3-channel normal map `--relief normal` bakes from
 //                  tiles.png (the lookup the normalmap material does once per hit).
 //  * Shade/*       Material::bsdf(sp, arena) — what the integrator calls at every hit — for a
@@ -36,6 +38,7 @@
 
 #include "relief/relief_methods.h"
 #include "support/bsdf_harness.h"
+#include "textures/textures.h"
 
 namespace relief::bench {
 namespace {
@@ -152,8 +155,23 @@ std::vector<ShadingPoint> spherePoints(uint64_t seed = 3) {
 // ---------------------------------------------------------------------------------------
 // Texture and height lookups.
 
+void runHeightLookups(benchmark::State& state, const HeightField* h, Footprint kind);
+
 void heightLookups(benchmark::State& state, const json& spec, Footprint kind) {
   const HeightField* h = scene().resources().height(spec, "microbench height");
+  runHeightLookups(state, h, kind);
+}
+
+// The same image height through OpenImageIO's TextureSystem alone (the fast path off).
+void heightLookupsOiio(benchmark::State& state, const json& spec, Footprint kind) {
+  setImageFastPath(false);
+  static std::vector<std::unique_ptr<HeightField>> keep;
+  keep.push_back(makeHeightField(spec, 1.0f, RELIEF_SOURCE_DIR, "microbench height"));
+  setImageFastPath(true);
+  runHeightLookups(state, keep.back().get(), kind);
+}
+
+void runHeightLookups(benchmark::State& state, const HeightField* h, Footprint kind) {
   const auto in = lookups(kind);
   for (const Lookup& l : in) benchmark::DoNotOptimize(h->eval(l.uv, l.d.dx, l.d.dy));  // warm-up
   size_t i = 0;
@@ -170,9 +188,27 @@ json normalMapSpec(const json& heightSpec, float worldPerUv) {
   return normalMapSpecFromHeight(*h, json::object(), worldPerUv, "microbench");
 }
 
+void runTextureLookups(benchmark::State& state, const Texture* t, Footprint kind);
+
 void normalMapLookups(benchmark::State& state, Footprint kind) {
   static const json spec = normalMapSpec(kTilesHeight, kPlaneWorldPerUv);
-  const Texture* t = scene().resources().texture(spec["normals"], false, "microbench normals");
+  runTextureLookups(state,
+                    scene().resources().texture(spec["normals"], false, "microbench normals"),
+                    kind);
+}
+
+// The same normal map through OpenImageIO's TextureSystem alone (the fast path off).
+void normalMapLookupsOiio(benchmark::State& state, Footprint kind) {
+  static const json spec = normalMapSpec(kTilesHeight, kPlaneWorldPerUv);
+  static std::vector<std::unique_ptr<Texture>> keep;
+  setImageFastPath(false);
+  const std::string file = spec["normals"]["texture"].get<std::string>();
+  keep.push_back(makeImageTexture(spec["normals"], false, file, "microbench normals"));
+  setImageFastPath(true);
+  runTextureLookups(state, keep.back().get(), kind);
+}
+
+void runTextureLookups(benchmark::State& state, const Texture* t, Footprint kind) {
   const auto in = lookups(kind);
   for (const Lookup& l : in) benchmark::DoNotOptimize(t->eval(l.uv, l.d.dx, l.d.dy));  // warm-up
   size_t i = 0;
@@ -277,12 +313,18 @@ void registerAll() {
   RegisterBenchmark("Height/tiles_point", heightLookups, kTilesHeight, Footprint::Point);
   RegisterBenchmark("Height/tiles_small", heightLookups, kTilesHeight, Footprint::Small);
   RegisterBenchmark("Height/tiles_big", heightLookups, kTilesHeight, Footprint::Big);
+  RegisterBenchmark("Height/tiles_point_oiio", heightLookupsOiio, kTilesHeight, Footprint::Point);
+  RegisterBenchmark("Height/tiles_small_oiio", heightLookupsOiio, kTilesHeight, Footprint::Small);
+  RegisterBenchmark("Height/tiles_big_oiio", heightLookupsOiio, kTilesHeight, Footprint::Big);
   RegisterBenchmark("Height/bumps", heightLookups, kBumpsHeight, Footprint::Small);
   RegisterBenchmark("Height/noise", heightLookups, kNoiseHeight, Footprint::Small);
   // The baked normal map.
   RegisterBenchmark("Texture/normalmap_point", normalMapLookups, Footprint::Point);
   RegisterBenchmark("Texture/normalmap_small", normalMapLookups, Footprint::Small);
   RegisterBenchmark("Texture/normalmap_big", normalMapLookups, Footprint::Big);
+  RegisterBenchmark("Texture/normalmap_point_oiio", normalMapLookupsOiio, Footprint::Point);
+  RegisterBenchmark("Texture/normalmap_small_oiio", normalMapLookupsOiio, Footprint::Small);
+  RegisterBenchmark("Texture/normalmap_big_oiio", normalMapLookupsOiio, Footprint::Big);
 
   // Relief methods over a diffuse base on the floor, and over plastic on the ball.
   struct Plane {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -204,7 +205,7 @@ TEST(ImageHeight, TexelCentresFeatureSizeAndRelativePaths) {
 
 // The derivative of the filtered lookup (bump's "derivatives": "filtered") against central
 // differences of eval: on a ramp exactly the slope (also with uv_scale, which scales it), on
-// a smooth 2D image the same slopes where magnified, a staircase around them where minified.
+// a smooth 2D image the same slopes where magnified, and close to them where minified.
 TEST(ImageHeight, FilteredGradientMatchesFiniteDifferences) {
   std::vector<float> ramp(32 * 32);
   for (int y = 0; y < 32; ++y)
@@ -253,12 +254,13 @@ TEST(ImageHeight, FilteredGradientMatchesFiniteDifferences) {
       worst = std::max(worst, double(glm::length(g - vec2(fu, fv))) / slopeScale);
       sum += double(glm::length(g - vec2(fu, fv))) / slopeScale;
     }
-    // Magnified (bicubic): the same slopes. Minified: OIIO differentiates the bilinear
-    // interpolation between MIP texels, a staircase around the smooth slope (measured: mean
-    // 8%, worst 26% of the largest slope at 2 texels per footprint).
+    // Magnified (bicubic): the same slopes. Minified: the interpolated slopes of the MIP
+    // levels (MipSampler::addSlopes), smooth across texels (measured: mean 2.0%, worst 3.5% of
+    // the largest slope at 2 texels per footprint; OpenImageIO's own derivative, of the
+    // bilinear interpolation, is a staircase: mean 8%, worst 26%).
     const bool magnified = footprint * n < 1;
-    EXPECT_LT(worst, magnified ? 0.01 : 0.4) << "footprint " << footprint;
-    EXPECT_LT(sum / 300, magnified ? 0.005 : 0.15) << "footprint " << footprint;
+    EXPECT_LT(worst, magnified ? 0.01 : 0.06) << "footprint " << footprint;
+    EXPECT_LT(sum / 300, magnified ? 0.005 : 0.03) << "footprint " << footprint;
   }
 
   // Procedural fields have no filtered lookup to differentiate: the caller falls back.

@@ -483,6 +483,8 @@ std::unique_ptr<HeightField> makeImageHeight(SpecReader* r, const std::string& f
   // (visible texel facets). The price is a slight smoothing of texel-scale detail.
   lookup.interpMode = interpName != "bilinear" ? OIIO::TextureOpt::InterpSmartBicubic
                                                : OIIO::TextureOpt::InterpBilinear;
+  lookup.slopes = true;
+  lookup.enableFastPath();
   return std::make_unique<ImageHeight>(lookup, scale, wrapName, interpName);
 }
 

@@ -20,6 +20,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "textures/mip_sampler.h"
 
 namespace relief {
 
@@ -301,6 +302,59 @@ class ImageTexture final : public Texture {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
+// The fast path: one in-memory pyramid per (file, channels), shared process-wide.
+
+namespace {
+std::atomic<bool> gFastPath{[] {
+  const char* v = std::getenv("RELIEF_TEXTURE_PATH");
+  return !(v && std::string(v) == "oiio");
+}()};
+}  // namespace
+
+void setImageFastPath(bool enabled) {
+  gFastPath.store(enabled);
+}
+bool imageFastPath() {
+  return gFastPath.load();
+}
+
+// OIIO::TextureOpt::Wrap (1 black, 2 clamp, 3 periodic, 4 mirror) as the sampler's.
+static MipSampler::Wrap wrapOf(int oiioWrap) {
+  return static_cast<MipSampler::Wrap>(std::clamp(oiioWrap, 1, 4) - 1);
+}
+
+namespace {
+
+// Reads the channels once per process: the TextureSystem's MIP levels as floats.
+std::shared_ptr<const MipSampler> sharedSampler(const ImageLookup& l) {
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<const MipSampler>> samplers;
+  const std::string source = l.file ? l.file->path : l.path;  // the file the handle reads
+  const bool slopes = l.slopes && l.nchannels == 1;
+  const std::string key = fileVersionKey(source) + "|" + std::to_string(l.firstChannel) + "|" +
+                          std::to_string(l.nchannels) +
+                          (slopes ? "|slopes|" + std::to_string(l.wrap) : "");
+  std::lock_guard<std::mutex> lock(mutex);
+  if (auto existing = samplers[key].lock()) return existing;
+  std::shared_ptr<MipSampler> sampler = MipSampler::fromTextureSystem(
+      textureSystem(), l.handle, texturePerThread(), source, l.firstChannel, l.nchannels);
+  if (sampler && slopes) sampler->addSlopes(wrapOf(l.wrap));
+  samplers[key] = sampler;
+  return sampler;
+}
+
+}  // namespace
+
+void ImageLookup::enableFastPath() {
+  fastPath.reset();
+  if (!imageFastPath() || !handle || nchannels < 1 || nchannels > 4) return;
+  // The float pyramid: 4/3 of level 0.
+  const double bytes = double(width) * double(height) * double(nchannels) * 4.0 * 4.0 / 3.0;
+  if (bytes > double(kFastPathMaxBytes)) return;
+  fastPath = std::make_shared<FastPathSlot>();
+}
+
+// ---------------------------------------------------------------------------------------
 // ImageLookup
 
 ImageLookup ImageLookup::open(const std::string& path, const std::string& where) {
@@ -343,6 +397,26 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
   if (file && !file->read.load(std::memory_order_relaxed))
     file->read.store(true, std::memory_order_relaxed);
   const vec2 p = uv * uvScale + uvOffset, dx = duvdx * uvScale, dy = duvdy * uvScale;
+  if (fastPath) {
+    std::call_once(fastPath->built, [&] {
+      fastPath->sampler = sharedSampler(*this);
+      // The render holds the float pyramid (the TextureSystem's tiles of it are evictable).
+      if (fastPath->sampler && file) file->bytes = fastPath->sampler->bytes();
+    });
+    if (const MipSampler* m = fastPath->sampler.get()) {
+      MipSampler::Options mo;
+      mo.wrap = wrapOf(wrap);
+      mo.interp = interpMode == TextureOpt::InterpSmartBicubic ? MipSampler::Interp::SmartBicubic
+                                                               : MipSampler::Interp::Bilinear;
+      mo.maxAniso = 8;
+      m->lookup(mo, p.x, p.y, dx.x, dx.y, dy.x, dy.y, out, dout_du, dout_dv);
+      if (dout_du)
+        for (int c = 0; c < nchannels; ++c) dout_du[c] *= uvScale.x;
+      if (dout_dv)
+        for (int c = 0; c < nchannels; ++c) dout_dv[c] *= uvScale.y;
+      return;
+    }
+  }
   textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
                            opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du, dout_dv);
   // OIIO's derivatives are with respect to its (s, t) = uv · uvScale.
@@ -407,9 +481,10 @@ std::unique_ptr<Texture> makeImageTexture(const json& spec, bool srgb,
   if (channel >= 0) {
     lookup.firstChannel = channel;
     lookup.nchannels = 1;
-    return std::make_unique<ImageTexture>(lookup, decodeAfterFilter, -1);
   }
-  return std::make_unique<ImageTexture>(lookup, decodeAfterFilter, spec0.alpha_channel);
+  lookup.enableFastPath();
+  return std::make_unique<ImageTexture>(lookup, decodeAfterFilter,
+                                        channel >= 0 ? -1 : spec0.alpha_channel);
 }
 
 }  // namespace relief

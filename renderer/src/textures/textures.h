@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -72,6 +73,13 @@ size_t textureBytesRead(const TextureFiles& files);
 // loader's one-off reads such as baking a normal map from a height image).
 void forgetTextureReads(const TextureFiles& files);
 
+class MipSampler;
+// An image lookup's fast path, built by its first lookup.
+struct FastPathSlot {
+  std::once_flag built;
+  std::shared_ptr<const MipSampler> sampler;  // null: the TextureSystem serves the lookups
+};
+
 // One filtered lookup path into the process-wide TextureSystem (OpenImageIO types are kept
 // out of this header). `open` resolves the texture handle once and throws InputError
 // ("<where>: cannot read texture '<path>': <reason>") when the file is missing/unreadable.
@@ -87,13 +95,29 @@ struct ImageLookup {
   vec2 uvScale{1.0f};  // multiplies uv and its derivatives
   vec2 uvOffset{0.0f};  // added to uv · uvScale
   std::shared_ptr<TextureFile> file;  // memory accounting: marked read by lookup()
+  // The in-memory fast path (textures/mip_sampler.h), shared by the copies of this lookup and
+  // built on the first lookup; null when off (see setImageFastPath) or the file is too large.
+  std::shared_ptr<FastPathSlot> fastPath;
+  // Heights: the fast path stores each level's slopes, so minified lookups return smooth
+  // derivatives (MipSampler::addSlopes) instead of the bilinear interpolation's staircase.
+  bool slopes = false;
 
   static ImageLookup open(const std::string& path, const std::string& where);
+  // Called once nchannels and firstChannel are final: later lookups go through an in-memory
+  // MIP pyramid of those channels instead of the TextureSystem.
+  void enableFastPath();
   // Writes `nchannels` floats to out; with dout_du/dout_dv, also the derivatives of the
   // filtered result with respect to u and v (OpenImageIO differentiates its filter).
   void lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out,
               float* dout_du = nullptr, float* dout_dv = nullptr) const;
 };
+
+// Whether image lookups opened from now on may use the in-memory fast path (default: yes;
+// RELIEF_TEXTURE_PATH=oiio in the environment starts with no). Files whose float pyramid
+// would exceed kFastPathMaxBytes always go through the TextureSystem, which pages tiles.
+void setImageFastPath(bool enabled);
+bool imageFastPath();
+constexpr size_t kFastPathMaxBytes = size_t(512) << 20;
 
 // TextureSystem statistics (cache hits, memory, files) for --verbose output.
 std::string textureSystemStats();

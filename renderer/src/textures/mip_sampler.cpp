@@ -1,0 +1,296 @@
+#include "textures/mip_sampler.h"
+
+#include <OpenImageIO/imagecache.h>
+#include <OpenImageIO/texture.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+namespace relief {
+
+MipSampler::MipSampler(std::vector<Level> levels, int channels)
+    : levels_(std::move(levels)), channels_(channels) {}
+
+size_t MipSampler::bytes() const {
+  size_t total = 0;
+  for (const Level& l : levels_) total += (l.texels.size() + l.slopes.size()) * sizeof(float);
+  return total;
+}
+
+std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, void* handle,
+                                                          void* perThread, const std::string& path,
+                                                          int firstChannel, int channels) {
+  auto* ts = static_cast<OIIO::TextureSystem*>(textureSystem);
+  auto* h = static_cast<OIIO::TextureSystem::TextureHandle*>(handle);
+  auto* pt = static_cast<OIIO::TextureSystem::Perthread*>(perThread);
+  if (!ts || !h || channels < 1 || channels > 4) return nullptr;
+  // Every MIP level as the TextureSystem holds it (automip builds them for plain files), its
+  // size from the image cache, up to the first level it does not have.
+  OIIO::ImageCache* cache = ts->imagecache();
+  const OIIO::ustring name(path);
+  std::vector<Level> levels;
+  OIIO::TextureOpt opt;
+  for (int m = 0;; ++m) {
+    OIIO::ImageSpec spec;
+    if (!cache->get_imagespec(name, spec, 0, m)) break;
+    Level level;
+    level.width = spec.width;
+    level.height = spec.height;
+    level.texels.resize(size_t(spec.width) * size_t(spec.height) * size_t(channels));
+    if (!ts->get_texels(h, pt, opt, m, 0, spec.width, 0, spec.height, 0, 1, firstChannel,
+                        firstChannel + channels, OIIO::TypeDesc::FLOAT, level.texels.data()))
+      return nullptr;
+    levels.push_back(std::move(level));
+    if (spec.width == 1 && spec.height == 1) break;
+  }
+  if (levels.empty()) return nullptr;
+  return std::make_shared<MipSampler>(std::move(levels), channels);
+}
+
+namespace {
+
+// Index i wrapped into [0, n); false when it falls outside a black border.
+inline bool wrapIndex(int i, int n, MipSampler::Wrap wrap, int* out) {
+  if (i >= 0 && i < n) {
+    *out = i;
+    return true;
+  }
+  switch (wrap) {
+    case MipSampler::Wrap::Periodic:
+      *out = ((i % n) + n) % n;
+      return true;
+    case MipSampler::Wrap::Clamp:
+      *out = i < 0 ? 0 : n - 1;
+      return true;
+    case MipSampler::Wrap::Mirror: {
+      int k = ((i % (2 * n)) + 2 * n) % (2 * n);
+      *out = k < n ? k : 2 * n - 1 - k;
+      return true;
+    }
+    case MipSampler::Wrap::Black:
+    default:
+      return false;
+  }
+}
+
+// Uniform cubic B-spline weights at fraction f of the interval [x1, x2], and their derivatives.
+inline void bsplineWeights(float f, float w[4], float dw[4]) {
+  const float g = 1.0f - f, f2 = f * f, f3 = f2 * f;
+  w[0] = g * g * g / 6.0f;
+  w[1] = (3.0f * f3 - 6.0f * f2 + 4.0f) / 6.0f;
+  w[2] = (-3.0f * f3 + 3.0f * f2 + 3.0f * f + 1.0f) / 6.0f;
+  w[3] = f3 / 6.0f;
+  dw[0] = -0.5f * g * g;
+  dw[1] = 1.5f * f2 - 2.0f * f;
+  dw[2] = -1.5f * f2 + f + 0.5f;
+  dw[3] = 0.5f * f2;
+}
+
+}  // namespace
+
+void MipSampler::addSlopes(Wrap wrap) {
+  if (channels_ != 1) return;
+  // At a texel centre the B-spline's weights are (1, 4, 1)/6 across and its derivative's
+  // (−1, 0, 1)/2 along: a central difference smoothed across.
+  for (Level& level : levels_) {
+    const int w = level.width, h = level.height;
+    level.slopes.assign(size_t(w) * size_t(h) * 2, 0.0f);
+    auto at = [&](int x, int y) {
+      int ix, iy;
+      if (!wrapIndex(x, w, wrap, &ix) || !wrapIndex(y, h, wrap, &iy)) return 0.0f;
+      return level.texels[size_t(iy) * size_t(w) + size_t(ix)];
+    };
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        float ds = 0, dt = 0;
+        const float across[3] = {1.0f / 6, 4.0f / 6, 1.0f / 6};
+        for (int k = -1; k <= 1; ++k) {
+          ds += across[k + 1] * 0.5f * (at(x + 1, y + k) - at(x - 1, y + k));
+          dt += across[k + 1] * 0.5f * (at(x + k, y + 1) - at(x + k, y - 1));
+        }
+        float* out = level.slopes.data() + (size_t(y) * size_t(w) + size_t(x)) * 2;
+        out[0] = ds * float(w);  // per texel → per unit s
+        out[1] = dt * float(h);
+      }
+  }
+}
+
+void MipSampler::accumulateSlopes(const Level& level, const Options& opt, float x, float y,
+                                  float weight, float* ds, float* dt) const {
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int x0 = int(fx0), y0 = int(fy0);
+  const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+  for (int j = 0; j < 2; ++j) {
+    int iy;
+    if (!wrapIndex(y0 + j, level.height, opt.wrap, &iy)) continue;
+    for (int i = 0; i < 2; ++i) {
+      int ix;
+      if (!wrapIndex(x0 + i, level.width, opt.wrap, &ix)) continue;
+      const float* slope = level.slopes.data() + (size_t(iy) * size_t(level.width) + size_t(ix)) * 2;
+      const float w = weight * wx[i] * wy[j];
+      *ds += w * slope[0];
+      *dt += w * slope[1];
+    }
+  }
+}
+
+void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x,
+                            float y, float weight, float* out, float* dx, float* dy) const {
+  const int taps = bicubic ? 4 : 2;
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int x0 = int(fx0) - (bicubic ? 1 : 0), y0 = int(fy0) - (bicubic ? 1 : 0);
+  float wx[4], wy[4], dwx[4], dwy[4];
+  if (bicubic) {
+    bsplineWeights(fx, wx, dwx);
+    bsplineWeights(fy, wy, dwy);
+  } else {
+    wx[0] = 1.0f - fx, wx[1] = fx, dwx[0] = -1.0f, dwx[1] = 1.0f;
+    wy[0] = 1.0f - fy, wy[1] = fy, dwy[0] = -1.0f, dwy[1] = 1.0f;
+  }
+  int ix[4], iy[4];
+  bool okx[4], oky[4];
+  for (int k = 0; k < taps; ++k) {
+    okx[k] = wrapIndex(x0 + k, level.width, opt.wrap, &ix[k]);
+    oky[k] = wrapIndex(y0 + k, level.height, opt.wrap, &iy[k]);
+  }
+  const int nc = channels_;
+  const bool derivatives = dx != nullptr;
+  for (int j = 0; j < taps; ++j) {
+    if (!oky[j]) continue;
+    const float* row = level.texels.data() + size_t(iy[j]) * size_t(level.width) * size_t(nc);
+    for (int i = 0; i < taps; ++i) {
+      if (!okx[i]) continue;
+      const float* texel = row + size_t(ix[i]) * size_t(nc);
+      const float w = weight * wx[i] * wy[j];
+      for (int c = 0; c < nc; ++c) out[c] += w * texel[c];
+      if (derivatives) {
+        const float wdx = weight * dwx[i] * wy[j], wdy = weight * wx[i] * dwy[j];
+        for (int c = 0; c < nc; ++c) {
+          dx[c] += wdx * texel[c];
+          dy[c] += wdy * texel[c];
+        }
+      }
+    }
+  }
+}
+
+void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float dtdx, float dsdy,
+                        float dtdy, float* out, float* ds, float* dt) const {
+  const int nc = channels_;
+  for (int c = 0; c < nc; ++c) out[c] = 0.0f;
+  float dx[4] = {0, 0, 0, 0}, dy[4] = {0, 0, 0, 0};
+  const bool derivatives = ds || dt;
+  if (!std::isfinite(dsdx) || !std::isfinite(dtdx) || !std::isfinite(dsdy) || !std::isfinite(dtdy))
+    dsdx = dtdx = dsdy = dtdy = 0.0f;
+  // When to magnify with the B-spline: OIIO's "natural resolution" of the bare derivatives.
+  // (Whole texels, halved in integers, as OIIO compares them.)
+  const int64_t naturalS =
+      int64_t(1.0f / std::max(std::max(std::fabs(dsdx), std::fabs(dsdy)), 1e-8f));
+  const int64_t naturalT =
+      int64_t(1.0f / std::max(std::max(std::fabs(dtdx), std::fabs(dtdy)), 1e-8f));
+
+  // The footprint ellipse (the pixel-to-pixel derivatives span its diameters): axis lengths
+  // from the eigenvalues of Σ = dx dxᵀ + dy dyᵀ, the major axis along the larger one's vector.
+  const double a = double(dsdx) * dsdx + double(dsdy) * dsdy;
+  const double b = double(dsdx) * dtdx + double(dsdy) * dtdy;
+  const double c = double(dtdx) * dtdx + double(dtdy) * dtdy;
+  const double root = std::sqrt((a - c) * (a - c) + 4.0 * b * b);
+  const double large = 0.5 * (a + c + root), small = 0.5 * (a + c - root);
+  constexpr float kTiny = 1e-8f;  // a point lookup is a tiny, round footprint
+  float major = std::max(float(std::sqrt(std::max(large, 0.0))), kTiny);
+  float minor = std::max(float(std::sqrt(std::max(small, 0.0))), kTiny);
+  major = std::min(major, 1000.0f);
+  minor = std::min(minor, 1000.0f);
+  double ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
+  const double elen = std::sqrt(ex * ex + ey * ey);
+  if (elen > 0) ex /= elen, ey /= elen; else ex = 1, ey = 0;
+
+  // At most maxAniso times longer than wide: beyond that the filter widens.
+  const float maxAniso = float(std::max(1, opt.maxAniso));
+  float aspect = major / minor;
+  if (aspect > maxAniso) {
+    // Between widening the minor axis (blur) and shortening the major one (aliasing): the
+    // major axis halfway, as OIIO's default ("conservative") filter does.
+    major = 0.5f * (major + minor * maxAniso);
+    minor = major / maxAniso;
+    aspect = maxAniso;
+  }
+
+  // Levels: the first whose texels are at least as wide as the minor axis, blended with the
+  // one above it by how far the width is from one texel (linear in width, as OIIO).
+  const int count = int(levels_.size());
+  int lv[2] = {count - 1, count - 1};
+  float lw[2] = {1.0f, 0.0f};
+  for (int m = 0; m < count; ++m) {
+    const float texels = minor * float(std::min(levels_[size_t(m)].width, levels_[size_t(m)].height));
+    if (texels <= 1.0f) {
+      if (m == 0) {
+        lv[0] = lv[1] = 0;
+        // Magnified: probes closer than half a texel of level 0 are wasted.
+        const float r = float(std::max(levels_[0].width, levels_[0].height));
+        if (minor * r < 0.5f) aspect = std::clamp(major * r * 2.0f, 1.0f, maxAniso);
+      } else {
+        lv[0] = m - 1;
+        lv[1] = m;
+        const float blend = std::clamp(2.0f * texels - 1.0f, 0.0f, 1.0f);
+        lw[0] = 1.0f - blend;
+        lw[1] = blend;
+      }
+      break;
+    }
+  }
+
+  // Probes along the major axis, up to ±(major − minor), Gaussian-weighted when three or more.
+  const int probes = std::max(1, int(2.0f * aspect - 1.0f));
+  const float reach = major - minor;
+  float pos[32], weight[32];
+  const int n = std::min(probes, 32);
+  if (n == 1) {
+    pos[0] = 0.0f, weight[0] = 1.0f;
+  } else if (n == 2) {
+    pos[0] = -0.5f, pos[1] = 0.5f, weight[0] = weight[1] = 0.5f;
+  } else {
+    const float scale = major / (2.0f * reach);
+    float sum = 0.0f;
+    for (int i = 0; i < n; ++i) {
+      pos[i] = 2.0f * (float(i) + 0.5f) / float(n) - 1.0f;
+      const float x = pos[i] * scale;
+      weight[i] = std::exp(-2.0f * x * x);
+      sum += weight[i];
+    }
+    for (int i = 0; i < n; ++i) weight[i] /= sum;
+  }
+  const float stepS = float(ex) * reach, stepT = float(ey) * reach;
+
+  for (int k = 0; k < 2; ++k) {
+    if (lw[k] <= 0.0f) continue;
+    const Level& level = levels_[size_t(lv[k])];
+    const bool bicubic = opt.interp == Interp::SmartBicubic &&
+                         (lv[k] == 0 || level.width < naturalS / 2 || level.height < naturalT / 2);
+    // Derivatives from the stored slopes where the level is interpolated bilinearly.
+    const bool slopes = derivatives && !bicubic && !level.slopes.empty();
+    float ldx[4] = {0, 0, 0, 0}, ldy[4] = {0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) {
+      const float ps = s + pos[i] * stepS, pt = t + pos[i] * stepT;
+      const float x = ps * float(level.width) - 0.5f, y = pt * float(level.height) - 0.5f;
+      const bool own = derivatives && !slopes;
+      accumulate(level, opt, bicubic, x, y, lw[k] * weight[i], out, own ? ldx : nullptr,
+                 own ? ldy : nullptr);
+      if (slopes) accumulateSlopes(level, opt, x, y, lw[k] * weight[i], &dx[0], &dy[0]);
+    }
+    if (derivatives)
+      for (int ch = 0; ch < nc; ++ch) {  // texel coordinates per unit s, t on this level
+        dx[ch] += ldx[ch] * float(level.width);
+        dy[ch] += ldy[ch] * float(level.height);
+      }
+  }
+  if (ds)
+    for (int ch = 0; ch < nc; ++ch) ds[ch] = dx[ch];
+  if (dt)
+    for (int ch = 0; ch < nc; ++ch) dt[ch] = dy[ch];
+}
+
+}  // namespace relief

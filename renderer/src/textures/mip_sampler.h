@@ -1,0 +1,84 @@
+// The fast path for image lookups: a MIP pyramid held in memory as floats and a footprint
+// filter over it, where OpenImageIO's TextureSystem spends about a microsecond per call (tile
+// cache, per-call options, locks). The levels are OpenImageIO's own, read back from the
+// TextureSystem, and the filter follows the TextureSystem's anisotropic lookup step by step
+// (OIIO 2.4, texturesys.cpp), so a render's images do not change with the path:
+//   * the footprint is an ellipse whose diameters the pixel-to-pixel derivatives span; its
+//     axes are the square roots of the eigenvalues of dx dxᵀ + dy dyᵀ;
+//   * at most `maxAniso` times longer than wide (beyond, the major axis is taken halfway to
+//     maxAniso × minor and the minor axis widened to match: OIIO's conservative filter);
+//   * MIP levels: the first level whose shorter side makes the minor axis at most one texel,
+//     blended linearly in width with the level above (level 0 alone when magnified);
+//   * max(1, ⌊2·aspect − 1⌋) probes along the major axis out to ±(major − minor), with
+//     weights exp(−2x²) when three or more (x the position over the major axis);
+//   * each probe bilinear, or with "smart bicubic" the uniform cubic B-spline on level 0 (and
+//     on levels coarser than half the footprint's natural resolution);
+//   * texel centres at (i + ½)/width; wrap periodic, clamp, black (0 outside) or mirror.
+// Derivatives of the filtered value with respect to (s, t) come from the same weights.
+// tests/textures/mip_sampler_test.cpp measures the agreement with the TextureSystem.
+#pragma once
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace relief {
+
+class MipSampler {
+ public:
+  enum class Wrap { Black, Clamp, Periodic, Mirror };  // OIIO::TextureOpt::Wrap's order, from 1
+  enum class Interp { Bilinear, SmartBicubic };
+
+  struct Level {
+    int width = 0, height = 0;
+    std::vector<float> texels;  // rows top to bottom, `channels` floats per texel
+    // One-channel maps built with slopes: ∂/∂s, ∂/∂t of the level's B-spline at each texel
+    // centre (two floats per texel), which minified lookups interpolate as they do the values.
+    std::vector<float> slopes;
+  };
+
+  MipSampler(std::vector<Level> levels, int channels);
+
+  // Adds `slopes` to every level of a one-channel sampler (wrapping as `wrap` at the borders):
+  // derivatives of minified lookups are then the interpolated slopes of each level, smooth
+  // across texels, rather than the derivative of bilinear interpolation, which is piecewise
+  // constant (a staircase around the slope). Magnified B-spline lookups differentiate the
+  // spline itself either way.
+  void addSlopes(Wrap wrap);
+  bool hasSlopes() const { return !levels_.empty() && !levels_[0].slopes.empty(); }
+
+  // Reads every MIP level of the file behind an OpenImageIO TextureSystem handle, channels
+  // [firstChannel, firstChannel + channels). Null when the TextureSystem cannot give them.
+  static std::shared_ptr<MipSampler> fromTextureSystem(void* textureSystem, void* handle,
+                                                       void* perThread, const std::string& path,
+                                                       int firstChannel, int channels);
+
+  struct Options {
+    Wrap wrap = Wrap::Periodic;
+    Interp interp = Interp::Bilinear;
+    int maxAniso = 8;
+  };
+  // `channels()` filtered values at (s, t) over the footprint (dsdx, dtdx), (dsdy, dtdy); with
+  // ds/dt, also their derivatives with respect to s and t. Coordinates in [0, 1] span the image.
+  void lookup(const Options& opt, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy,
+              float* out, float* ds = nullptr, float* dt = nullptr) const;
+
+  int channels() const { return channels_; }
+  int levels() const { return int(levels_.size()); }
+  const Level& level(int i) const { return levels_[size_t(i)]; }
+  size_t bytes() const;  // every level's texels
+
+ private:
+  // Adds weight × (the level's bilinear or bicubic value at texel coordinates x, y) to out,
+  // and weight × its derivatives in those coordinates to dx, dy when given.
+  void accumulate(const Level& level, const Options& opt, bool bicubic, float x, float y,
+                  float weight, float* out, float* dx, float* dy) const;
+  // Adds weight × the bilinear interpolation of the level's slopes (∂/∂s, ∂/∂t) to ds, dt.
+  void accumulateSlopes(const Level& level, const Options& opt, float x, float y, float weight,
+                        float* ds, float* dt) const;
+
+  std::vector<Level> levels_;
+  int channels_;
+};
+
+}  // namespace relief
