@@ -1,5 +1,9 @@
 #include "accel/embree_accel.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <limits>
@@ -103,6 +107,7 @@ EmbreeAccel::~EmbreeAccel() {
 }
 
 bool EmbreeAccel::intersect(const Ray& ray, Hit* hit) const {
+  if (recording_) recording_->add({ray.o, ray.tMin, ray.d, ray.tMax, false});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
@@ -131,6 +136,7 @@ bool EmbreeAccel::intersect(const Ray& ray, Hit* hit) const {
 }
 
 bool EmbreeAccel::occluded(const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) const {
+  if (recording_) recording_->add({o, tMin, d, tMax, true});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRay r;
@@ -148,6 +154,50 @@ bool EmbreeAccel::occluded(const glm::vec3& o, const glm::vec3& d, float tMin, f
   r.flags = 0;
   rtcOccluded1(scene_, &context, &r);
   return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+}
+
+std::vector<RayRecording::Query> RayRecording::all() const {
+  std::vector<Query> out;
+  for (const auto& queries : perThread_) out.insert(out.end(), queries.begin(), queries.end());
+  return out;
+}
+
+double EmbreeAccel::replaySeconds(const std::vector<RayRecording::Query>& queries,
+                                  int threads) const {
+  std::atomic<uint64_t> hits{0};
+  const auto start = std::chrono::steady_clock::now();
+  tbb::task_arena arena(threads > 0 ? threads : tbb::this_task_arena::max_concurrency());
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 4096),
+                      [&](const tbb::blocked_range<size_t>& range) {
+                        uint64_t n = 0;
+                        RTCIntersectContext context;
+                        rtcInitIntersectContext(&context);
+                        for (size_t i = range.begin(); i != range.end(); ++i) {
+                          const RayRecording::Query& q = queries[i];
+                          RTCRayHit rh;
+                          rh.ray.org_x = q.o.x, rh.ray.org_y = q.o.y, rh.ray.org_z = q.o.z;
+                          rh.ray.dir_x = q.d.x, rh.ray.dir_y = q.d.y, rh.ray.dir_z = q.d.z;
+                          rh.ray.tnear = q.tMin;
+                          rh.ray.tfar = q.tMax;
+                          rh.ray.time = 0;
+                          rh.ray.mask = 0xffffffffu;
+                          rh.ray.id = 0;
+                          rh.ray.flags = 0;
+                          if (q.occlusion) {
+                            rtcOccluded1(scene_, &context, &rh.ray);
+                            n += rh.ray.tfar < 0;
+                          } else {
+                            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                            rtcIntersect1(scene_, &context, &rh);
+                            n += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                          }
+                        }
+                        hits += n;  // keeps the queries' results alive
+                      });
+  });
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 }  // namespace relief

@@ -2,10 +2,12 @@
 // SceneGeometry, and answers closest-hit and occlusion queries.
 #pragma once
 #include <embree3/rtcore.h>
+#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 #include <atomic>
 #include <string>
+#include <vector>
 
 #include "core/ray.h"
 #include "render/scene_geometry.h"
@@ -20,6 +22,25 @@ struct AccelOptions {
   bool robust = true;
 };
 
+// Every query cast while attached to an EmbreeAccel, to be replayed through Embree alone
+// (relief bench's embree_share: what share of a render's time is Embree's). Per-thread
+// buffers, so recording takes no lock on the render's hot path.
+class RayRecording {
+ public:
+  struct Query {
+    glm::vec3 o;
+    float tMin;
+    glm::vec3 d;
+    float tMax;
+    bool occlusion;  // rtcOccluded1 (shadow rays) rather than rtcIntersect1
+  };
+  void add(const Query& q) { perThread_.local().push_back(q); }
+  std::vector<Query> all() const;  // every thread's queries, one thread after another
+
+ private:
+  tbb::enumerable_thread_specific<std::vector<Query>> perThread_;
+};
+
 class EmbreeAccel {
  public:
   EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& options = {});
@@ -29,6 +50,12 @@ class EmbreeAccel {
 
   bool intersect(const Ray& ray, Hit* hit) const;
   bool occluded(const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) const;
+
+  // While set, every intersect/occluded call is also added to `recording` (null: stop).
+  void setRecording(RayRecording* recording) { recording_ = recording; }
+  // Seconds to trace `queries` again through Embree alone, on `threads` threads (0 = all),
+  // as the render traced them (one rtcIntersect1/rtcOccluded1 per query).
+  double replaySeconds(const std::vector<RayRecording::Query>& queries, int threads) const;
 
   double buildSeconds() const { return buildSeconds_; }
   // Bytes Embree holds for this scene (BVH and buffers), from its memory monitor.
@@ -41,6 +68,7 @@ class EmbreeAccel {
   std::vector<RTCScene> prototypes_;
   double buildSeconds_ = 0;
   std::atomic<int64_t> bytes_{0};
+  RayRecording* recording_ = nullptr;
 };
 
 }  // namespace relief

@@ -1,5 +1,7 @@
 // `relief bench SCENE`: raw Embree camera-ray throughput against the integrators' rays/s,
 // measured in one run on the same scene, resolution and samples.
+#include <tbb/task_arena.h>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,9 +18,16 @@ namespace {
 struct BenchCommand {
   SceneOptions scene;
   bool json = false;
+  bool noSpeedup = false;
   int repeats = 2;
   std::string dicingRates = "0.5,1,2,4";  // displacement set-up cost per rate ("" = none)
 };
+
+std::string formatFixed(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
 
 struct Measured {
   double seconds = 0;
@@ -76,6 +85,38 @@ int runBench(const BenchCommand& cmd) {
       return Measured{s.renderSeconds, s.rays.total()};
     });
   };
+  // Embree's share of a render: the rays one pass cast, recorded, then traced again through
+  // Embree alone (fastest of the repeats), over that pass's render time (the fastest).
+  auto embreeShare = [&](Renderer& renderer, const Measured& rendered) {
+    RayRecording recording;
+    renderer.setRayRecording(&recording);
+    renderer.render(nullptr);
+    renderer.setRayRecording(nullptr);
+    double replay = 0;
+    for (int r = 0; r < std::max(1, cmd.repeats); ++r) {
+      const double s = renderer.replaySeconds(recording);
+      if (replay == 0 || s < replay) replay = s;
+    }
+    return rendered.seconds > 0 ? replay / rendered.seconds : 0.0;
+  };
+  // Set-up (dicing, BVH) plus render on one thread over the same on the bench's threads.
+  const int threads = ro.threads > 0 ? ro.threads : tbb::this_task_arena::max_concurrency();
+  auto speedup = [&](const Scene& scene, double setupSeconds, const Measured& rendered) {
+    if (threads < 2 || cmd.noSpeedup) return 0.0;
+    RenderOptions one = ro;
+    one.threads = 1;
+    one.accel.deviceConfig += ",threads=1";
+    double total1 = 0;
+    tbb::task_arena single(1);
+    single.execute([&] {
+      Renderer r(scene, one);
+      RenderStats s;
+      r.render(&s);
+      total1 = s.setupSeconds + s.renderSeconds;
+    });
+    const double totalN = setupSeconds + rendered.seconds;
+    return totalN > 0 ? total1 / totalN : 0.0;
+  };
   {
     Scene scene = loadWith("whitted", std::nullopt);
     Renderer renderer(scene, ro);
@@ -87,6 +128,7 @@ int runBench(const BenchCommand& cmd) {
       return m;
     });
     whitted = timeRender(renderer);
+    out["whitted_embree_share"] = embreeShare(renderer, whitted);
     out["scene"] = scene.path;
     out["width"] = scene.render.width;
     out["height"] = scene.render.height;
@@ -95,6 +137,7 @@ int runBench(const BenchCommand& cmd) {
     Scene scene = loadWith("path", std::nullopt);
     Renderer renderer(scene, ro);
     path = timeRender(renderer);
+    out["path_embree_share"] = embreeShare(renderer, path);
   }
   // Relief methods on the same scene: cost relative to --relief none, measured in this run.
   {
@@ -109,7 +152,9 @@ int runBench(const BenchCommand& cmd) {
         if (relief == ReliefMethod::None) noneSeconds = m.seconds;
         nlohmann::json j = {{"render_s", m.seconds},
                             {"rays_per_s", m.raysPerSecond()},
-                            {"relative_cost", noneSeconds > 0 ? m.seconds / noneSeconds : 1.0}};
+                            {"relative_cost", noneSeconds > 0 ? m.seconds / noneSeconds : 1.0},
+                            {"embree_share", embreeShare(renderer, m)}};
+        if (const double x = speedup(s, renderer.setupSeconds(), m); x > 0) j["speedup"] = x;
         if (reliefDicesGeometry(relief)) {
           j["dicing_s"] = renderer.dicingStats().seconds;
           j["triangles"] = renderer.geometry().triangleCount();
@@ -163,15 +208,23 @@ int runBench(const BenchCommand& cmd) {
                 out["scene"].get<std::string>().c_str(), out["width"].get<int>(),
                 out["height"].get<int>(), spp, triangles, bvh);
     std::printf("  %-28s %10.2f Mrays/s\n", "raw Embree (camera rays)", raw.raysPerSecond() / 1e6);
-    std::printf("  %-28s %10.2f Mrays/s   ratio %.2f\n", "whitted (all rays)",
-                whitted.raysPerSecond() / 1e6, out["whitted_ratio"].get<double>());
-    std::printf("  %-28s %10.2f Mrays/s   ratio %.2f\n", "path (all rays)",
-                path.raysPerSecond() / 1e6, out["path_ratio"].get<double>());
+    std::printf("  %-28s %10.2f Mrays/s   ratio %.2f   Embree share %.2f\n",
+                "whitted (all rays)", whitted.raysPerSecond() / 1e6,
+                out["whitted_ratio"].get<double>(), out["whitted_embree_share"].get<double>());
+    std::printf("  %-28s %10.2f Mrays/s   ratio %.2f   Embree share %.2f\n", "path (all rays)",
+                path.raysPerSecond() / 1e6, out["path_ratio"].get<double>(),
+                out["path_embree_share"].get<double>());
     if (out.contains("methods"))
       for (auto it = out["methods"].begin(); it != out["methods"].end(); ++it)
-        std::printf("  relief %-21s %10.3f s        cost %.2fx none\n", it.key().c_str(),
-                    it.value()["render_s"].get<double>(),
-                    it.value()["relative_cost"].get<double>());
+        std::printf("  relief %-21s %10.3f s        cost %.2fx none   Embree share %.2f%s\n",
+                    it.key().c_str(), it.value()["render_s"].get<double>(),
+                    it.value()["relative_cost"].get<double>(),
+                    it.value()["embree_share"].get<double>(),
+                    it.value().contains("speedup")
+                        ? ("   speed-up " + formatFixed(it.value()["speedup"].get<double>()) +
+                           "x on " + std::to_string(threads) + " threads")
+                              .c_str()
+                        : "");
     if (out.contains("dicing"))
       for (const auto& d : out["dicing"])
         std::printf("  dicing rate %-6g %10zu triangles  dicing %.3f s  BVH %.3f s  %.1f MB\n",
@@ -191,6 +244,8 @@ Command addBench(CLI::App& app) {
   cmd->scene.add(*sub, false);
   sub->add_flag("--json", cmd->json, "print JSON for scripts");
   sub->add_option("--repeats", cmd->repeats, "take the fastest of N runs");
+  sub->add_flag("--no-speedup", cmd->noSpeedup,
+                "skip the one-thread renders behind each method's \"speedup\"");
   sub->add_option("--dicing-rates", cmd->dicingRates,
                   "displacement set-up per dicing rate, comma-separated (\"\" = skip)");
   return [cmd] { return runBench(*cmd); };

@@ -107,6 +107,7 @@ Image Renderer::render(RenderStats* stats) {
   Film film(rect.width(), rect.height());
   tbb::enumerable_thread_specific<Arena> arenas;
   tbb::enumerable_thread_specific<RayCounts> counts;
+  accel_->setRecording(recording_);  // the integrator's rays only (relief bench)
   const auto start = std::chrono::steady_clock::now();
   forEachTile("render", rect, [&](int x, int y) {
     Arena& arena = arenas.local();
@@ -122,6 +123,7 @@ Image Renderer::render(RenderStats* stats) {
   });
   const double renderSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  accel_->setRecording(nullptr);
   Image image = film.finish(part);
   // Not in render_s: one untimed ray per pixel, the same for every method.
   addSurfaceChannels(rect, &image);

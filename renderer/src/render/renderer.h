@@ -59,10 +59,17 @@ class Renderer {
   SurfaceSample surfaceAt(int x, int y) const;
   // Raw Embree throughput: one rtcIntersect1 per camera sample, no shading (for bench).
   double rawCameraRays(int spp, uint64_t* rays);
+  // While set, render() records every ray its integrator casts (bench's embree_share), and
+  // replaySeconds traces them again through Embree alone on the render's threads.
+  void setRayRecording(RayRecording* recording) { recording_ = recording; }
+  double replaySeconds(const RayRecording& recording) const {
+    return accel_->replaySeconds(recording.all(), options_.threads);
+  }
 
   const Camera& camera() const { return camera_; }
   const SceneGeometry& geometry() const { return *geometry_; }
   double bvhSeconds() const { return accel_->buildSeconds(); }
+  double setupSeconds() const { return setupSeconds_; }  // geometry, dicing, BVH, lights
   const DicingStats& dicingStats() const { return dicing_; }
   // Memory of the traced scene: mesh arrays plus Embree's BVH and buffers.
   size_t sceneBytes() const { return geometry_->meshBytes() + accel_->bytes(); }
@@ -85,6 +92,7 @@ class Renderer {
   std::unique_ptr<Integrator> integrator_;
   double setupSeconds_ = 0;
   DicingStats dicing_;
+  RayRecording* recording_ = nullptr;
 };
 
 Camera makeCamera(const Scene& scene);
