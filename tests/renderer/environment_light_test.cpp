@@ -382,6 +382,68 @@ TEST_P(EnvironmentMap, SampledDirectionsFollowThePdf) {
                         << ", p = " << t.pValue << " (threshold " << t.threshold << ")";
 }
 
+// A constant sky sampled from a surface (Light::sampleFrom): cosine-weighted about the
+// normal with a uniform share over the sphere. Sampled directions follow pdfFrom (chi-square
+// against bins integrated by a 24 × 24 midpoint rule each), pdfFrom integrates to 1, and the
+// sample's pdf is pdfFrom of its direction.
+TEST(ConstantEnvironment, SurfaceSamplesFollowTheirPdf) {
+  TempDir dir("relief-envlight");
+  const json s = {{"render", {{"width", 8}, {"height", 8}, {"spp", 1}}},
+                  {"materials", {{"grey", {{"type", "diffuse"}, {"color", 0.5}}}}},
+                  {"lights", json::array({{{"type", "environment"}, {"radiance", 0.7}}})},
+                  {"objects", json::array({{{"type", "plane"}, {"size", 1}, {"material", "grey"}}})}};
+  const Scene scene = loadScene(writeSceneFile(dir / "scene.json", s));
+  SceneGeometry geometry(scene, makeCamera(scene));
+  LightSet lights(scene, geometry);
+  const Light* env = lights.environment();
+  ASSERT_NE(env, nullptr);
+  const glm::vec3 n = glm::normalize(glm::vec3(0.3f, 0.8f, -0.5f));
+  auto pdf = [&](const glm::dvec3& d) {
+    return double(env->pdfFrom(glm::vec3(0), n, glm::vec3(d), 0, glm::vec3(0)));
+  };
+  std::vector<double> expected(kThetaBins * kPhiBins, 0.0);
+  const double dTheta = M_PI / kThetaBins, dPhi = 2 * M_PI / kPhiBins;
+  const int q = 24;
+  double total = 0;
+  for (int i = 0; i < kThetaBins; ++i)
+    for (int j = 0; j < kPhiBins; ++j) {
+      double sum = 0;
+      for (int a = 0; a < q; ++a)
+        for (int b = 0; b < q; ++b) {
+          const double theta = (i + (a + 0.5) / q) * dTheta, phi = (j + (b + 0.5) / q) * dPhi;
+          sum += pdf(binDirection(theta, phi)) * std::sin(theta);
+        }
+      expected[i * kPhiBins + j] = sum * dTheta * dPhi / (q * q);
+      total += expected[i * kPhiBins + j];
+    }
+  EXPECT_NEAR(total, 1.0, 1e-3);
+  const int samples = 400000;
+  std::vector<double> observed(expected.size(), 0.0);
+  Pcg32 rng(17);
+  int failed = 0, pdfWrong = 0, below = 0;
+  for (int k = 0; k < samples; ++k) {
+    LightSample ls;
+    if (!env->sampleFrom(glm::vec3(0), n, rng.next2(), &ls)) {
+      ++failed;
+      continue;
+    }
+    EXPECT_EQ(ls.L, Color(0.7f));
+    if (std::abs(ls.pdf - pdf(glm::dvec3(ls.wi))) > 1e-4 * ls.pdf) ++pdfWrong;
+    below += glm::dot(ls.wi, n) < 0;
+    observed[binOf(glm::dvec3(ls.wi))] += 1;
+  }
+  for (double& e : expected) e *= samples;
+  const PearsonTest t = pearsonChiSquare(observed, expected, 5, 0.01, 1);
+  EXPECT_EQ(failed, 0);
+  EXPECT_EQ(pdfWrong, 0);
+  // The uniform share: a quarter of the samples are uniform, half of those below.
+  EXPECT_NEAR(double(below) / samples, 0.125, 0.005);
+  EXPECT_TRUE(t.passed) << "chi2 = " << t.statistic << ", dof = " << t.degreesOfFreedom
+                        << ", p = " << t.pValue;
+  // Without a surface: uniform over the sphere, as sample().
+  EXPECT_FLOAT_EQ(env->pdfFrom(glm::vec3(0), glm::vec3(0), n, 0, glm::vec3(0)), 0.25f / kPi);
+}
+
 // Unturned, and turned by 90° and −42° (7.5 and −3.5 texels: the half-texel bins stay on
 // the texel edges).
 constexpr double kRotations[] = {0.0, 90.0, -42.0};

@@ -251,6 +251,35 @@ class EnvironmentLight final : public Light {
     s->L = escaped(s->wi);
     return true;
   }
+  // A constant sky seen from a surface: mostly cosine-weighted about n (the part of the sky
+  // the surface sees, weighted as a diffuse surface weights it), with kUniformShare of the
+  // samples uniform over the sphere so that every direction (transmission, glossy lobes
+  // below the normal) keeps a pdf. A map: its own importance, n unused.
+  static constexpr float kUniformShare = 0.25f;
+  bool sampleFrom(const glm::vec3& p, const glm::vec3& n, const glm::vec2& u,
+                  LightSample* s) const override {
+    if (!pixels_.empty() || n == glm::vec3(0.0f)) return sample(p, u, s);
+    if (u.x < kUniformShare) {
+      if (!sample(p, glm::vec2(u.x / kUniformShare, u.y), s)) return false;
+    } else {
+      const glm::vec2 v((u.x - kUniformShare) / (1 - kUniformShare), u.y);
+      const float r = std::sqrt(v.x), phi = 2 * kPi * v.y;
+      const Frame f = Frame::fromNormal(n);
+      s->wi = f.toWorld(glm::vec3(r * std::cos(phi), r * std::sin(phi),
+                                  std::sqrt(std::max(0.0f, 1 - v.x))));
+      s->dist = kInf;
+      s->delta = false;
+      s->L = scale_;
+    }
+    s->pdf = pdfFrom(p, n, s->wi, 0, glm::vec3(0));
+    return s->pdf > 0;
+  }
+  float pdfFrom(const glm::vec3& p, const glm::vec3& n, const glm::vec3& wi, float t,
+                const glm::vec3& nLight) const override {
+    if (!pixels_.empty() || n == glm::vec3(0.0f)) return pdf(p, wi, t, nLight);
+    const float cosTheta = std::max(0.0f, glm::dot(n, wi) / glm::length(wi));
+    return kUniformShare / (4 * kPi) + (1 - kUniformShare) * cosTheta * kInvPi;
+  }
   float pdf(const glm::vec3&, const glm::vec3& wi, float, const glm::vec3&) const override {
     if (pixels_.empty()) return 1 / (4 * kPi);
     const glm::vec2 uv = toUv(wi);

@@ -18,7 +18,7 @@ class PathIntegrator final : public Integrator {
     Ray ray = cameraRay;
     bool specularBounce = true;  // the camera ray sees emitters unweighted
     float prevPdf = 0;
-    glm::vec3 prevP(0);
+    glm::vec3 prevP(0), prevN(0);
     const int maxDepth = ctx_.scene.render.maxDepth;
     for (int depth = 0;; ++depth) {
       ++(depth == 0 ? counts.camera : counts.bounce);
@@ -28,8 +28,9 @@ class PathIntegrator final : public Integrator {
         if (!isBlack(Le)) {
           float w = 1;
           if (!specularBounce && ctx_.lights.environment()) {
-            const float lightPdf = ctx_.lights.pmf(size_t(ctx_.lights.environmentIndex())) *
-                                   ctx_.lights.environment()->pdf(prevP, ray.d, 0, glm::vec3(0));
+            const float lightPdf =
+                ctx_.lights.pmf(size_t(ctx_.lights.environmentIndex())) *
+                ctx_.lights.environment()->pdfFrom(prevP, prevN, ray.d, 0, glm::vec3(0));
             w = powerHeuristic(prevPdf, lightPdf);
           }
           out.L += beta * Le * w;
@@ -42,8 +43,8 @@ class PathIntegrator final : public Integrator {
         float w = 1;
         if (!specularBounce && s.record->light >= 0) {
           const Light& light = ctx_.lights.light(size_t(s.record->light));
-          const float lightPdf =
-              ctx_.lights.pmf(size_t(s.record->light)) * light.pdf(prevP, ray.d, s.hit.t, s.sp.ng);
+          const float lightPdf = ctx_.lights.pmf(size_t(s.record->light)) *
+                                 light.pdfFrom(prevP, prevN, ray.d, s.hit.t, s.sp.ng);
           w = powerHeuristic(prevPdf, lightPdf);
         }
         out.L += beta * Le * w;
@@ -51,6 +52,8 @@ class PathIntegrator final : public Integrator {
       if (!s.bsdf || depth + 1 >= maxDepth) break;
       const uint32_t flags = s.bsdf->flags();
       const glm::vec3 wo = s.sp.wo;
+      // The geometric normal on the viewer's side: where lights that know the surface aim.
+      const glm::vec3 litSide = glm::dot(s.sp.ng, wo) < 0 ? -s.sp.ng : s.sp.ng;
 
       // Next-event estimation.
       if (flags & (kDiffuse | kGlossy)) {
@@ -58,8 +61,8 @@ class PathIntegrator final : public Integrator {
         float pmf;
         const Light* light = ctx_.lights.choose(ul.x, &pmf);
         LightSample ls;
-        if (light && light->sample(s.sp.p, glm::vec2(ul.y, ul.z), &ls) && ls.pdf > 0 &&
-            !isBlack(ls.L)) {
+        if (light && light->sampleFrom(s.sp.p, litSide, glm::vec2(ul.y, ul.z), &ls) &&
+            ls.pdf > 0 && !isBlack(ls.L)) {
           const Color f = s.bsdf->eval(wo, ls.wi);
           if (!isBlack(f) && visible(s, ls.wi, ls.dist, counts)) {
             const float lightPdf = pmf * ls.pdf;
@@ -77,6 +80,7 @@ class PathIntegrator final : public Integrator {
       specularBounce = (bs.lobe & kSpecular) != 0;
       prevPdf = bs.pdf;
       prevP = s.sp.p;
+      prevN = litSide;
       // Rough bounces widen the ray cone (used for texture filtering further down the path).
       const float extraSpread = specularBounce ? 0.0f : (bs.lobe & kDiffuse) ? 0.25f : 0.05f;
       ray = spawn(s, ray, bs.wi, extraSpread);

@@ -30,10 +30,12 @@ class WhittedIntegrator final : public Integrator {
       const uint32_t flags = s.bsdf->flags();
       const glm::vec3 wo = s.sp.wo;
       if (flags & (kDiffuse | kGlossy)) {
+        const glm::vec3 litSide = glm::dot(s.sp.ng, wo) < 0 ? -s.sp.ng : s.sp.ng;
         for (size_t i = 0; i < ctx_.lights.size(); ++i) {
           const Light& light = ctx_.lights.light(i);
           LightSample ls;
-          if (!light.sample(s.sp.p, sampler.get2D(dims::light(depth) + 1), &ls) || !(ls.pdf > 0))
+          if (!light.sampleFrom(s.sp.p, litSide, sampler.get2D(dims::light(depth) + 1), &ls) ||
+              !(ls.pdf > 0))
             continue;
           const Color f = s.bsdf->eval(wo, ls.wi);
           if (isBlack(f) || isBlack(ls.L)) continue;
