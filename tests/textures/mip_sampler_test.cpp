@@ -98,7 +98,8 @@ TEST(MipSampler, PointLookupsMatchTheTextureSystem) {
         p.fast.lookup(uv, vec2(0.0f), vec2(0.0f), b);
         for (int c = 0; c < channels; ++c) worst = std::max(worst, double(std::fabs(a[c] - b[c])));
       }
-      EXPECT_LT(worst, 1e-6) << "wrap " << wrap << ", " << channels << " channels";
+      // Periodic lookups wrap s, t into [0, 1) first: a few ulps of s·width.
+      EXPECT_LT(worst, 1e-5) << "wrap " << wrap << ", " << channels << " channels";
     }
   }
 }

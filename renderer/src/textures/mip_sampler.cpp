@@ -51,7 +51,7 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
 namespace {
 
 // Index i wrapped into [0, n); false when it falls outside a black border.
-inline bool wrapIndex(int i, int n, MipSampler::Wrap wrap, int* out) {
+[[gnu::always_inline]] inline bool wrapIndex(int i, int n, MipSampler::Wrap wrap, int* out) {
   if (i >= 0 && i < n) {
     *out = i;
     return true;
@@ -75,7 +75,7 @@ inline bool wrapIndex(int i, int n, MipSampler::Wrap wrap, int* out) {
 }
 
 // Uniform cubic B-spline weights at fraction f of the interval [x1, x2], and their derivatives.
-inline void bsplineWeights(float f, float w[4], float dw[4]) {
+[[gnu::always_inline]] inline void bsplineWeights(float f, float w[4], float dw[4]) {
   const float g = 1.0f - f, f2 = f * f, f3 = f2 * f;
   w[0] = g * g * g / 6.0f;
   w[1] = (3.0f * f3 - 6.0f * f2 + 4.0f) / 6.0f;
@@ -136,14 +136,18 @@ void MipSampler::accumulateSlopes(const Level& level, const Options& opt, float 
   }
 }
 
-void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x,
-                            float y, float weight, float* out, float* dx, float* dy) const {
-  const int taps = bicubic ? 4 : 2;
+namespace {
+
+// The taps of one probe on one level, NC channels: values (and derivatives in texel units
+// when D) accumulated in registers, added to the caller's sums once.
+template <int NC, int TAPS, bool D>
+void accumulateTaps(const MipSampler::Level& level, MipSampler::Wrap wrap, float x, float y,
+                    float weight, float* out, float* dx, float* dy) {
   const float fx0 = std::floor(x), fy0 = std::floor(y);
   const float fx = x - fx0, fy = y - fy0;
-  const int x0 = int(fx0) - (bicubic ? 1 : 0), y0 = int(fy0) - (bicubic ? 1 : 0);
+  const int x0 = int(fx0) - (TAPS == 4 ? 1 : 0), y0 = int(fy0) - (TAPS == 4 ? 1 : 0);
   float wx[4], wy[4], dwx[4], dwy[4];
-  if (bicubic) {
+  if constexpr (TAPS == 4) {
     bsplineWeights(fx, wx, dwx);
     bsplineWeights(fy, wy, dwy);
   } else {
@@ -152,28 +156,65 @@ void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic
   }
   int ix[4], iy[4];
   bool okx[4], oky[4];
-  for (int k = 0; k < taps; ++k) {
-    okx[k] = wrapIndex(x0 + k, level.width, opt.wrap, &ix[k]);
-    oky[k] = wrapIndex(y0 + k, level.height, opt.wrap, &iy[k]);
+  for (int k = 0; k < TAPS; ++k) {
+    okx[k] = wrapIndex(x0 + k, level.width, wrap, &ix[k]);
+    oky[k] = wrapIndex(y0 + k, level.height, wrap, &iy[k]);
   }
-  const int nc = channels_;
-  const bool derivatives = dx != nullptr;
-  for (int j = 0; j < taps; ++j) {
+  float acc[NC] = {}, accX[NC] = {}, accY[NC] = {};
+  const float* texels = level.texels.data();
+  for (int j = 0; j < TAPS; ++j) {
     if (!oky[j]) continue;
-    const float* row = level.texels.data() + size_t(iy[j]) * size_t(level.width) * size_t(nc);
-    for (int i = 0; i < taps; ++i) {
+    const float* row = texels + size_t(iy[j]) * size_t(level.width) * NC;
+    float rowAcc[NC] = {}, rowDx[NC] = {};
+    for (int i = 0; i < TAPS; ++i) {
       if (!okx[i]) continue;
-      const float* texel = row + size_t(ix[i]) * size_t(nc);
-      const float w = weight * wx[i] * wy[j];
-      for (int c = 0; c < nc; ++c) out[c] += w * texel[c];
-      if (derivatives) {
-        const float wdx = weight * dwx[i] * wy[j], wdy = weight * wx[i] * dwy[j];
-        for (int c = 0; c < nc; ++c) {
-          dx[c] += wdx * texel[c];
-          dy[c] += wdy * texel[c];
-        }
+      const float* texel = row + size_t(ix[i]) * NC;
+      for (int c = 0; c < NC; ++c) {
+        rowAcc[c] += wx[i] * texel[c];
+        if constexpr (D) rowDx[c] += dwx[i] * texel[c];
       }
     }
+    for (int c = 0; c < NC; ++c) {
+      acc[c] += wy[j] * rowAcc[c];
+      if constexpr (D) {
+        accX[c] += wy[j] * rowDx[c];
+        accY[c] += dwy[j] * rowAcc[c];
+      }
+    }
+  }
+  for (int c = 0; c < NC; ++c) {
+    out[c] += weight * acc[c];
+    if constexpr (D) {
+      dx[c] += weight * accX[c];
+      dy[c] += weight * accY[c];
+    }
+  }
+}
+
+template <int NC>
+void accumulateChannels(const MipSampler::Level& level, MipSampler::Wrap wrap, bool bicubic,
+                        float x, float y, float weight, float* out, float* dx, float* dy) {
+  if (bicubic)
+    dx ? accumulateTaps<NC, 4, true>(level, wrap, x, y, weight, out, dx, dy)
+       : accumulateTaps<NC, 4, false>(level, wrap, x, y, weight, out, dx, dy);
+  else
+    dx ? accumulateTaps<NC, 2, true>(level, wrap, x, y, weight, out, dx, dy)
+       : accumulateTaps<NC, 2, false>(level, wrap, x, y, weight, out, dx, dy);
+}
+
+}  // namespace
+
+void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x,
+                            float y, float weight, float* out, float* dx, float* dy) const {
+  switch (channels_) {
+    case 1:
+      return accumulateChannels<1>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
+    case 2:
+      return accumulateChannels<2>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
+    case 3:
+      return accumulateChannels<3>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
+    default:
+      return accumulateChannels<4>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
   }
 }
 
@@ -183,6 +224,11 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
   for (int c = 0; c < nc; ++c) out[c] = 0.0f;
   float dx[4] = {0, 0, 0, 0}, dy[4] = {0, 0, 0, 0};
   const bool derivatives = ds || dt;
+  // Periodic: into [0, 1) once, so that texel indices rarely need wrapping (a division).
+  if (opt.wrap == Wrap::Periodic && std::isfinite(s) && std::isfinite(t)) {
+    s -= std::floor(s);
+    t -= std::floor(t);
+  }
   if (!std::isfinite(dsdx) || !std::isfinite(dtdx) || !std::isfinite(dsdy) || !std::isfinite(dtdy))
     dsdx = dtdx = dsdy = dtdy = 0.0f;
   // When to magnify with the B-spline: OIIO's "natural resolution" of the bare derivatives.
@@ -194,19 +240,16 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
 
   // The footprint ellipse (the pixel-to-pixel derivatives span its diameters): axis lengths
   // from the eigenvalues of Σ = dx dxᵀ + dy dyᵀ, the major axis along the larger one's vector.
-  const double a = double(dsdx) * dsdx + double(dsdy) * dsdy;
-  const double b = double(dsdx) * dtdx + double(dsdy) * dtdy;
-  const double c = double(dtdx) * dtdx + double(dtdy) * dtdy;
-  const double root = std::sqrt((a - c) * (a - c) + 4.0 * b * b);
-  const double large = 0.5 * (a + c + root), small = 0.5 * (a + c - root);
+  // The minor axis as |det J| / major (det Σ = det J²): no cancellation for thin ellipses.
+  const float a = dsdx * dsdx + dsdy * dsdy, b = dsdx * dtdx + dsdy * dtdy,
+              c = dtdx * dtdx + dtdy * dtdy;
+  const float root = std::sqrt((a - c) * (a - c) + 4.0f * b * b);
+  const float large = 0.5f * (a + c + root);
   constexpr float kTiny = 1e-8f;  // a point lookup is a tiny, round footprint
-  float major = std::max(float(std::sqrt(std::max(large, 0.0))), kTiny);
-  float minor = std::max(float(std::sqrt(std::max(small, 0.0))), kTiny);
+  float major = std::max(std::sqrt(large), kTiny);
+  float minor = std::max(std::fabs(dsdx * dtdy - dsdy * dtdx) / major, kTiny);
   major = std::min(major, 1000.0f);
-  minor = std::min(minor, 1000.0f);
-  double ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
-  const double elen = std::sqrt(ex * ex + ey * ey);
-  if (elen > 0) ex /= elen, ey /= elen; else ex = 1, ey = 0;
+  minor = std::min(minor, major);
 
   // At most maxAniso times longer than wide: beyond that the filter widens.
   const float maxAniso = float(std::max(1, opt.maxAniso));
@@ -263,7 +306,15 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
     }
     for (int i = 0; i < n; ++i) weight[i] /= sum;
   }
-  const float stepS = float(ex) * reach, stepT = float(ey) * reach;
+  // The major axis: the larger eigenvalue's vector (only needed with several probes).
+  float stepS = 0.0f, stepT = 0.0f;
+  if (n > 1) {
+    float ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
+    const float elen = std::sqrt(ex * ex + ey * ey);
+    if (elen > 0) ex /= elen, ey /= elen; else ex = 1, ey = 0;
+    stepS = ex * reach;
+    stepT = ey * reach;
+  }
 
   for (int k = 0; k < 2; ++k) {
     if (lw[k] <= 0.0f) continue;

@@ -384,42 +384,42 @@ ImageLookup ImageLookup::open(const std::string& path, const std::string& where)
 
 void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out,
                          float* dout_du, float* dout_dv) const {
-  TextureOpt opt;
-  opt.swrap = opt.twrap = static_cast<TextureOpt::Wrap>(wrap);
-  opt.firstchannel = firstChannel;
-  opt.interpmode = static_cast<TextureOpt::InterpMode>(interpMode);
-  opt.fill = 0.0f;
-  // Anisotropic (elliptical) filtering, at most 8 probes along a grazing footprint (OIIO's
-  // default allows 32). Measured on the flagship at 480x320: isotropic trilinear filtering
-  // would make bump mapping 1.7x faster (2.7x instead of 4.7x the cost of no relief) but
-  // blurs grazing relief, the very region relief studies look at; we keep the quality.
-  opt.anisotropic = 8;
   if (file && !file->read.load(std::memory_order_relaxed))
     file->read.store(true, std::memory_order_relaxed);
   const vec2 p = uv * uvScale + uvOffset, dx = duvdx * uvScale, dy = duvdy * uvScale;
+  // Anisotropic (elliptical) filtering with at most 8:1 footprints (OIIO's default allows 32).
+  // Measured on the flagship at 480x320 (OIIO path): isotropic trilinear filtering would make
+  // bump mapping 1.7x faster but blurs grazing relief, the very region relief studies look
+  // at; we keep the quality.
+  constexpr int kMaxAniso = 8;
+  const MipSampler* sampler = nullptr;
   if (fastPath) {
     std::call_once(fastPath->built, [&] {
       fastPath->sampler = sharedSampler(*this);
       // The render holds the float pyramid (the TextureSystem's tiles of it are evictable).
       if (fastPath->sampler && file) file->bytes = fastPath->sampler->bytes();
     });
-    if (const MipSampler* m = fastPath->sampler.get()) {
-      MipSampler::Options mo;
-      mo.wrap = wrapOf(wrap);
-      mo.interp = interpMode == TextureOpt::InterpSmartBicubic ? MipSampler::Interp::SmartBicubic
-                                                               : MipSampler::Interp::Bilinear;
-      mo.maxAniso = 8;
-      m->lookup(mo, p.x, p.y, dx.x, dx.y, dy.x, dy.y, out, dout_du, dout_dv);
-      if (dout_du)
-        for (int c = 0; c < nchannels; ++c) dout_du[c] *= uvScale.x;
-      if (dout_dv)
-        for (int c = 0; c < nchannels; ++c) dout_dv[c] *= uvScale.y;
-      return;
-    }
+    sampler = fastPath->sampler.get();
   }
-  textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
-                           opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du, dout_dv);
-  // OIIO's derivatives are with respect to its (s, t) = uv · uvScale.
+  if (sampler) {
+    MipSampler::Options mo;
+    mo.wrap = wrapOf(wrap);
+    mo.interp = interpMode == TextureOpt::InterpSmartBicubic ? MipSampler::Interp::SmartBicubic
+                                                             : MipSampler::Interp::Bilinear;
+    mo.maxAniso = kMaxAniso;
+    sampler->lookup(mo, p.x, p.y, dx.x, dx.y, dy.x, dy.y, out, dout_du, dout_dv);
+  } else {
+    TextureOpt opt;
+    opt.swrap = opt.twrap = static_cast<TextureOpt::Wrap>(wrap);
+    opt.firstchannel = firstChannel;
+    opt.interpmode = static_cast<TextureOpt::InterpMode>(interpMode);
+    opt.fill = 0.0f;
+    opt.anisotropic = kMaxAniso;
+    textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle),
+                             texturePerThread(), opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels,
+                             out, dout_du, dout_dv);
+  }
+  // Derivatives come with respect to (s, t) = uv · uvScale.
   if (dout_du)
     for (int c = 0; c < nchannels; ++c) dout_du[c] *= uvScale.x;
   if (dout_dv)
