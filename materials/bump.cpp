@@ -36,10 +36,11 @@
 //    below that the difference of two floats of similar size is mostly round-off. "use_gradient":
 //    true uses HeightField::gradient when the field has an exact one (procedural fields; for
 //    tests).
-//  * "derivatives": "finite" (default, the above) | "filtered": h_u, h_v are the derivatives
-//    of the filtered lookup itself, returned by the same TextureSystem call as h (one lookup
-//    instead of four or five); fields that cannot differentiate their lookup (procedural
-//    ones) fall back to finite differences. Where the map is magnified (bicubic) it is the
+//  * "derivatives": "filtered" (default) | "finite" (the above; also the default when "step"
+//    or "difference" is given): h_u, h_v are the derivatives of the filtered lookup itself,
+//    returned by the same lookup as h (one instead of four or five: bump at half the cost,
+//    the same error against displacement in the cost study); fields that cannot
+//    differentiate their lookup (procedural ones) use finite differences. Where the map is magnified (bicubic) it is the
 //    slope "central" finds, to under 1%; where it is minified, the MIP levels' slopes
 //    interpolated like the heights (mean 2%, worst 3.5% of the largest slope from "central"
 //    at 2 texels per pixel: tests/textures/height_fields_test.cpp).

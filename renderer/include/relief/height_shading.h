@@ -23,7 +23,7 @@ struct BumpSettings {
   float fixedStep = 0.0f;                   // "step" in UV; 0: from the pixel footprint
   bool normalVariation = true;              // "normal_variation"
   bool useGradient = false;                 // "use_gradient": the field's exact gradient
-  bool filtered = false;                    // "derivatives": "filtered"
+  bool filtered = false;                    // "derivatives": "filtered" (the default)
 
   static BumpSettings fromParams(const Params& params) {
     BumpSettings s;
@@ -42,7 +42,11 @@ struct BumpSettings {
         s.fixedStep = kMinStep;
       }
     }
-    const std::string derivatives = params.getString("derivatives", "finite");
+    // Filtered by default: one lookup instead of four or five, the same error against
+    // displacement (the cost study); a "step" or "difference" asks for finite differences.
+    const bool finiteAsked = params.has("step") || params.has("difference");
+    const std::string derivatives =
+        params.getString("derivatives", finiteAsked ? "finite" : "filtered");
     if (derivatives == "filtered") {
       s.filtered = true;
     } else if (derivatives != "finite") {
