@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <tuple>
 #include <vector>
 
 #include "support/bsdf_harness.h"
@@ -175,6 +176,39 @@ TEST(MipSampler, MinifiedLookupsAgreeWithTheTextureSystemWithinFiltering) {
     EXPECT_LT(std::fabs(sumDiff / n), 1e-6) << "interp " << interp;
     EXPECT_LT(std::sqrt(sumSq / n), 1e-6) << "interp " << interp;
     EXPECT_LT(worst, 1e-5) << "interp " << interp;
+  }
+}
+
+// 8- and 16-bit files are held as integers, as the TextureSystem holds them (half and a
+// quarter of the floats' memory), and filter to the same values.
+TEST(MipSampler, IntegerFilesKeepTheirPrecision) {
+  Pcg32 rng(13);
+  const int w = 64, h = 40, channels = 3;
+  std::vector<float> data(size_t(w) * h * channels);
+  for (float& v : data) v = rng.nextFloat();
+  for (const auto& [type, storage, bytes] :
+       {std::tuple{OIIO::TypeDesc(OIIO::TypeDesc::UINT8), MipSampler::Storage::UInt8, size_t(1)},
+        std::tuple{OIIO::TypeDesc(OIIO::TypeDesc::UINT16), MipSampler::Storage::UInt16, size_t(2)}}) {
+    const std::string path = scratchPath(std::string("integer") + type.c_str() + ".tif");
+    writeImage(path, w, h, channels, data, type);
+    const Pair p = openBoth(path, channels, kPeriodic, kBilinear);
+    double worst = 0;
+    for (int i = 0; i < 3000; ++i) {
+      const vec2 uv = rng.next2();
+      const float texels = i % 3 == 0 ? 0.0f : std::exp2(4.0f * rng.nextFloat());
+      const vec2 dx(texels / w, 0.3f * texels / h), dy(-0.2f * texels / w, texels / h);
+      float a[3], b[3];
+      p.oiio.lookup(uv, dx, dy, a);
+      p.fast.lookup(uv, dx, dy, b);
+      for (int c = 0; c < channels; ++c) worst = std::max(worst, double(std::fabs(a[c] - b[c])));
+    }
+    EXPECT_LT(worst, 1e-5) << type.c_str();
+    const MipSampler* m = p.fast.fastPath->sampler.get();
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->storage(), storage);
+    size_t texels = 0;
+    for (int l = 0; l < m->levels(); ++l) texels += size_t(m->level(l).width) * m->level(l).height;
+    EXPECT_EQ(m->bytes(), texels * channels * bytes) << type.c_str();
   }
 }
 

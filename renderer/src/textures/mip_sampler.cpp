@@ -6,15 +6,18 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace relief {
 
-MipSampler::MipSampler(std::vector<Level> levels, int channels)
-    : levels_(std::move(levels)), channels_(channels) {}
+MipSampler::MipSampler(std::vector<Level> levels, int channels, Storage storage)
+    : levels_(std::move(levels)), channels_(channels), storage_(storage) {}
 
 size_t MipSampler::bytes() const {
   size_t total = 0;
-  for (const Level& l : levels_) total += (l.texels.size() + l.slopes.size()) * sizeof(float);
+  for (const Level& l : levels_)
+    total += (l.texels.size() + l.slopes.size()) * sizeof(float) +
+             l.texels16.size() * sizeof(uint16_t) + l.texels8.size();
   return total;
 }
 
@@ -31,21 +34,42 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
   const OIIO::ustring name(path);
   std::vector<Level> levels;
   OIIO::TextureOpt opt;
+  Storage storage = Storage::Float;
   for (int m = 0;; ++m) {
     OIIO::ImageSpec spec;
     if (!cache->get_imagespec(name, spec, 0, m)) break;
+    if (m == 0)
+      storage = spec.format == OIIO::TypeDesc::UINT8    ? Storage::UInt8
+                : spec.format == OIIO::TypeDesc::UINT16 ? Storage::UInt16
+                                                        : Storage::Float;
     Level level;
     level.width = spec.width;
     level.height = spec.height;
-    level.texels.resize(size_t(spec.width) * size_t(spec.height) * size_t(channels));
+    const size_t count = size_t(spec.width) * size_t(spec.height) * size_t(channels);
+    void* data = nullptr;
+    OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+    switch (storage) {
+      case Storage::UInt8:
+        level.texels8.resize(count);
+        data = level.texels8.data(), type = OIIO::TypeDesc::UINT8;
+        break;
+      case Storage::UInt16:
+        level.texels16.resize(count);
+        data = level.texels16.data(), type = OIIO::TypeDesc::UINT16;
+        break;
+      case Storage::Float:
+        level.texels.resize(count);
+        data = level.texels.data();
+        break;
+    }
     if (!ts->get_texels(h, pt, opt, m, 0, spec.width, 0, spec.height, 0, 1, firstChannel,
-                        firstChannel + channels, OIIO::TypeDesc::FLOAT, level.texels.data()))
+                        firstChannel + channels, type, data))
       return nullptr;
     levels.push_back(std::move(level));
     if (spec.width == 1 && spec.height == 1) break;
   }
   if (levels.empty()) return nullptr;
-  return std::make_shared<MipSampler>(std::move(levels), channels);
+  return std::make_shared<MipSampler>(std::move(levels), channels, storage);
 }
 
 namespace {
@@ -99,7 +123,7 @@ void MipSampler::addSlopes(Wrap wrap) {
     auto at = [&](int x, int y) {
       int ix, iy;
       if (!wrapIndex(x, w, wrap, &ix) || !wrapIndex(y, h, wrap, &iy)) return 0.0f;
-      return level.texels[size_t(iy) * size_t(w) + size_t(ix)];
+      return level.value(size_t(iy) * size_t(w) + size_t(ix));
     };
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
@@ -140,7 +164,22 @@ namespace {
 
 // The taps of one probe on one level, NC channels: values (and derivatives in texel units
 // when D) accumulated in registers, added to the caller's sums once.
-template <int NC, int TAPS, bool D>
+// Texel storage: the value of a stored T in [0, 1] (integers) or as stored (floats).
+template <class T>
+[[gnu::always_inline]] inline float unit(T v) {
+  if constexpr (std::is_same_v<T, uint8_t>) return float(v) * (1.0f / 255.0f);
+  if constexpr (std::is_same_v<T, uint16_t>) return float(v) * (1.0f / 65535.0f);
+  return v;
+}
+
+template <class T>
+const T* texelsOf(const MipSampler::Level& level) {
+  if constexpr (std::is_same_v<T, uint8_t>) return level.texels8.data();
+  if constexpr (std::is_same_v<T, uint16_t>) return level.texels16.data();
+  if constexpr (std::is_same_v<T, float>) return level.texels.data();
+}
+
+template <class T, int NC, int TAPS, bool D>
 void accumulateTaps(const MipSampler::Level& level, MipSampler::Wrap wrap, float x, float y,
                     float weight, float* out, float* dx, float* dy) {
   const float fx0 = std::floor(x), fy0 = std::floor(y);
@@ -161,17 +200,18 @@ void accumulateTaps(const MipSampler::Level& level, MipSampler::Wrap wrap, float
     oky[k] = wrapIndex(y0 + k, level.height, wrap, &iy[k]);
   }
   float acc[NC] = {}, accX[NC] = {}, accY[NC] = {};
-  const float* texels = level.texels.data();
+  const T* texels = texelsOf<T>(level);
   for (int j = 0; j < TAPS; ++j) {
     if (!oky[j]) continue;
-    const float* row = texels + size_t(iy[j]) * size_t(level.width) * NC;
+    const T* row = texels + size_t(iy[j]) * size_t(level.width) * NC;
     float rowAcc[NC] = {}, rowDx[NC] = {};
     for (int i = 0; i < TAPS; ++i) {
       if (!okx[i]) continue;
-      const float* texel = row + size_t(ix[i]) * NC;
+      const T* texel = row + size_t(ix[i]) * NC;
       for (int c = 0; c < NC; ++c) {
-        rowAcc[c] += wx[i] * texel[c];
-        if constexpr (D) rowDx[c] += dwx[i] * texel[c];
+        const float v = unit(texel[c]);
+        rowAcc[c] += wx[i] * v;
+        if constexpr (D) rowDx[c] += dwx[i] * v;
       }
     }
     for (int c = 0; c < NC; ++c) {
@@ -191,30 +231,47 @@ void accumulateTaps(const MipSampler::Level& level, MipSampler::Wrap wrap, float
   }
 }
 
-template <int NC>
+template <class T, int NC>
 void accumulateChannels(const MipSampler::Level& level, MipSampler::Wrap wrap, bool bicubic,
                         float x, float y, float weight, float* out, float* dx, float* dy) {
   if (bicubic)
-    dx ? accumulateTaps<NC, 4, true>(level, wrap, x, y, weight, out, dx, dy)
-       : accumulateTaps<NC, 4, false>(level, wrap, x, y, weight, out, dx, dy);
+    dx ? accumulateTaps<T, NC, 4, true>(level, wrap, x, y, weight, out, dx, dy)
+       : accumulateTaps<T, NC, 4, false>(level, wrap, x, y, weight, out, dx, dy);
   else
-    dx ? accumulateTaps<NC, 2, true>(level, wrap, x, y, weight, out, dx, dy)
-       : accumulateTaps<NC, 2, false>(level, wrap, x, y, weight, out, dx, dy);
+    dx ? accumulateTaps<T, NC, 2, true>(level, wrap, x, y, weight, out, dx, dy)
+       : accumulateTaps<T, NC, 2, false>(level, wrap, x, y, weight, out, dx, dy);
+}
+
+template <class T>
+void accumulateStored(int channels, const MipSampler::Level& level, MipSampler::Wrap wrap,
+                      bool bicubic, float x, float y, float weight, float* out, float* dx,
+                      float* dy) {
+  switch (channels) {
+    case 1:
+      return accumulateChannels<T, 1>(level, wrap, bicubic, x, y, weight, out, dx, dy);
+    case 2:
+      return accumulateChannels<T, 2>(level, wrap, bicubic, x, y, weight, out, dx, dy);
+    case 3:
+      return accumulateChannels<T, 3>(level, wrap, bicubic, x, y, weight, out, dx, dy);
+    default:
+      return accumulateChannels<T, 4>(level, wrap, bicubic, x, y, weight, out, dx, dy);
+  }
 }
 
 }  // namespace
 
 void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x,
                             float y, float weight, float* out, float* dx, float* dy) const {
-  switch (channels_) {
-    case 1:
-      return accumulateChannels<1>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
-    case 2:
-      return accumulateChannels<2>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
-    case 3:
-      return accumulateChannels<3>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
-    default:
-      return accumulateChannels<4>(level, opt.wrap, bicubic, x, y, weight, out, dx, dy);
+  switch (storage_) {
+    case Storage::UInt8:
+      return accumulateStored<uint8_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out,
+                                       dx, dy);
+    case Storage::UInt16:
+      return accumulateStored<uint16_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out,
+                                        dx, dy);
+    case Storage::Float:
+      return accumulateStored<float>(channels_, level, opt.wrap, bicubic, x, y, weight, out, dx,
+                                     dy);
   }
 }
 

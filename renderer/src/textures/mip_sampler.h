@@ -18,6 +18,7 @@
 // tests/textures/mip_sampler_test.cpp measures the agreement with the TextureSystem.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,15 +30,27 @@ class MipSampler {
   enum class Wrap { Black, Clamp, Periodic, Mirror };  // OIIO::TextureOpt::Wrap's order, from 1
   enum class Interp { Bilinear, SmartBicubic };
 
+  // Texels are kept at the file's precision, as the TextureSystem keeps them: 8- and 16-bit
+  // files as integers (a quarter and half the memory and cache of floats), others as floats.
+  enum class Storage { Float, UInt16, UInt8 };
+
   struct Level {
     int width = 0, height = 0;
-    std::vector<float> texels;  // rows top to bottom, `channels` floats per texel
+    // Rows top to bottom, `channels` values per texel, in the sampler's storage.
+    std::vector<float> texels;
+    std::vector<uint16_t> texels16;
+    std::vector<uint8_t> texels8;
+    float value(size_t i) const {  // as a float in [0, 1] for integer storage
+      return !texels.empty() ? texels[i]
+             : !texels16.empty() ? float(texels16[i]) * (1.0f / 65535.0f)
+                                 : float(texels8[i]) * (1.0f / 255.0f);
+    }
     // One-channel maps built with slopes: ∂/∂s, ∂/∂t of the level's B-spline at each texel
     // centre (two floats per texel), which minified lookups interpolate as they do the values.
     std::vector<float> slopes;
   };
 
-  MipSampler(std::vector<Level> levels, int channels);
+  MipSampler(std::vector<Level> levels, int channels, Storage storage = Storage::Float);
 
   // Adds `slopes` to every level of a one-channel sampler (wrapping as `wrap` at the borders):
   // derivatives of minified lookups are then the interpolated slopes of each level, smooth
@@ -64,6 +77,7 @@ class MipSampler {
               float* out, float* ds = nullptr, float* dt = nullptr) const;
 
   int channels() const { return channels_; }
+  Storage storage() const { return storage_; }
   int levels() const { return int(levels_.size()); }
   const Level& level(int i) const { return levels_[size_t(i)]; }
   size_t bytes() const;  // every level's texels
@@ -79,6 +93,7 @@ class MipSampler {
 
   std::vector<Level> levels_;
   int channels_;
+  Storage storage_;
 };
 
 }  // namespace relief
