@@ -261,7 +261,9 @@ TEST_F(CompareCli, MemoryCountsGeometryEmbreeDicingAndTextures) {
     EXPECT_GT(m["geometry_bytes"].get<size_t>(), 0u);
     EXPECT_GT(m["embree_bytes"].get<size_t>(), 0u);
   }
-  const size_t heightBytes = 64 * 64 + 32 * 32 + 16 * 16 + 8 * 8 + 4 * 4 + 2 * 2 + 1;
+  // The 8-bit height's MIP pyramid as bytes, plus the two float slopes per texel heights keep.
+  const size_t heightTexels = 64 * 64 + 32 * 32 + 16 * 16 + 8 * 8 + 4 * 4 + 2 * 2 + 1;
+  const size_t heightBytes = heightTexels * (1 + 2 * sizeof(float));
   EXPECT_EQ(methods["none"]["texture_bytes"].get<size_t>(), 0u);
   EXPECT_EQ(methods["bump"]["texture_bytes"].get<size_t>(), heightBytes);
   EXPECT_EQ(methods["displacement"]["texture_bytes"].get<size_t>(), heightBytes);

@@ -106,27 +106,44 @@ EmbreeAccel::~EmbreeAccel() {
   if (device_) rtcReleaseDevice(device_);
 }
 
+namespace {
+
+RTCRay embreeRay(const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) {
+  RTCRay r;
+  r.org_x = o.x, r.org_y = o.y, r.org_z = o.z;
+  r.dir_x = d.x, r.dir_y = d.y, r.dir_z = d.z;
+  r.tnear = tMin;
+  r.tfar = tMax;
+  r.time = 0;
+  r.mask = 0xffffffffu;
+  r.id = 0;
+  r.flags = 0;
+  return r;
+}
+
+// Closest hit of `ray` (set up by embreeRay) in `scene`: false when it escapes.
+bool closestHit(RTCScene scene, RTCIntersectContext* context, RTCRayHit* rh) {
+  rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene, context, rh);
+  return rh->hit.geomID != RTC_INVALID_GEOMETRY_ID;
+}
+
+// Is anything between tnear and tfar? Embree sets tfar = -inf on a hit.
+bool anyHit(RTCScene scene, RTCIntersectContext* context, RTCRay* r) {
+  rtcOccluded1(scene, context, r);
+  return r->tfar < 0;
+}
+
+}  // namespace
+
 bool EmbreeAccel::intersect(const Ray& ray, Hit* hit) const {
   if (recording_) recording_->add({ray.o, ray.tMin, ray.d, ray.tMax, false});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  rh.ray.org_x = ray.o.x;
-  rh.ray.org_y = ray.o.y;
-  rh.ray.org_z = ray.o.z;
-  rh.ray.dir_x = ray.d.x;
-  rh.ray.dir_y = ray.d.y;
-  rh.ray.dir_z = ray.d.z;
-  rh.ray.tnear = ray.tMin;
-  rh.ray.tfar = ray.tMax;
-  rh.ray.time = 0;
-  rh.ray.mask = 0xffffffffu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  rh.ray = embreeRay(ray.o, ray.d, ray.tMin, ray.tMax);
+  if (!closestHit(scene_, &context, &rh)) return false;
   hit->t = rh.ray.tfar;
   hit->record = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
   hit->prim = rh.hit.primID;
@@ -139,21 +156,8 @@ bool EmbreeAccel::occluded(const glm::vec3& o, const glm::vec3& d, float tMin, f
   if (recording_) recording_->add({o, tMin, d, tMax, true});
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
-  RTCRay r;
-  r.org_x = o.x;
-  r.org_y = o.y;
-  r.org_z = o.z;
-  r.dir_x = d.x;
-  r.dir_y = d.y;
-  r.dir_z = d.z;
-  r.tnear = tMin;
-  r.tfar = tMax;
-  r.time = 0;
-  r.mask = 0xffffffffu;
-  r.id = 0;
-  r.flags = 0;
-  rtcOccluded1(scene_, &context, &r);
-  return r.tfar < 0;  // Embree sets tfar = -inf on a hit
+  RTCRay r = embreeRay(o, d, tMin, tMax);
+  return anyHit(scene_, &context, &r);
 }
 
 std::vector<RayRecording::Query> RayRecording::all() const {
@@ -176,23 +180,9 @@ double EmbreeAccel::replaySeconds(const std::vector<RayRecording::Query>& querie
                         for (size_t i = range.begin(); i != range.end(); ++i) {
                           const RayRecording::Query& q = queries[i];
                           RTCRayHit rh;
-                          rh.ray.org_x = q.o.x, rh.ray.org_y = q.o.y, rh.ray.org_z = q.o.z;
-                          rh.ray.dir_x = q.d.x, rh.ray.dir_y = q.d.y, rh.ray.dir_z = q.d.z;
-                          rh.ray.tnear = q.tMin;
-                          rh.ray.tfar = q.tMax;
-                          rh.ray.time = 0;
-                          rh.ray.mask = 0xffffffffu;
-                          rh.ray.id = 0;
-                          rh.ray.flags = 0;
-                          if (q.occlusion) {
-                            rtcOccluded1(scene_, &context, &rh.ray);
-                            n += rh.ray.tfar < 0;
-                          } else {
-                            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                            rtcIntersect1(scene_, &context, &rh);
-                            n += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                          }
+                          rh.ray = embreeRay(q.o, q.d, q.tMin, q.tMax);
+                          n += q.occlusion ? anyHit(scene_, &context, &rh.ray)
+                                           : closestHit(scene_, &context, &rh);
                         }
                         hits += n;  // keeps the queries' results alive
                       });
