@@ -27,7 +27,7 @@
 //    Their lengths are kept: a height in scene units tilts the normal by h_u / |P_u|.
 //  * N' is put on the side of sp.n through the sign of (P_u × P_v)·n, not by a dot product
 //    with sp.n, so mirrored UV islands (P_u × P_v ∥ −n) and strong slopes both keep their side.
-//  * h_u, h_v by finite differences in UV: "central" (default, second order)
+//  * With "derivatives": "finite", h_u, h_v by finite differences in UV: "central" (default, second order)
 //    (h(u+Δu) − h(u−Δu)) / 2Δu or "forward" (first order) (h(u+Δu) − h(u)) / Δu. The step is
 //    "step" when given, else Δu = ½(|du/dx| + |du/dy|) (likewise Δv) from the ray
 //    differentials — the pixel footprint, so the derivative sees the same detail the filtered
@@ -38,8 +38,8 @@
 //    tests).
 //  * "derivatives": "filtered" (default) | "finite" (the above; also the default when "step"
 //    or "difference" is given): h_u, h_v are the derivatives of the filtered lookup itself,
-//    returned by the same lookup as h (one instead of four or five: bump at half the cost,
-//    the same error against displacement in the cost study); fields that cannot
+//    returned by the same lookup as h (one instead of four or five: 0.64–0.86× the render
+//    time of finite differences on the flagship, the same error against displacement); fields that cannot
 //    differentiate their lookup (procedural ones) use finite differences. Where the map is magnified (bicubic) it is the
 //    slope "central" finds, to under 1%; where it is minified, the MIP levels' slopes
 //    interpolated like the heights (mean 2%, worst 3.5% of the largest slope from "central"

@@ -10,6 +10,7 @@ A run of NEW whose fix OLD does not have is matched to OLD's run of that method 
 """
 import argparse
 import csv
+import math
 
 AXES = ["scene", "amplitude", "elevation_deg", "frequency", "resolution", "spp", "dicing_rate"]
 
@@ -43,6 +44,8 @@ def main():
                 if v in (None, ""):
                     return "—"
                 x = float(v)
+                if not math.isfinite(x):  # psnr of identical images is inf
+                    return v
                 return str(int(x)) if x == int(x) and abs(x) >= 1 else "%.4f" % x
             return "%s → %s" % (fmt(o.get(f)) if o else "—", fmt(r.get(f)))
         print("| %s | %s | " % (r["method"], fix or "") + " | ".join(r.get(a, "") for a in axes) +

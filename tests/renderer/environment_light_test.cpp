@@ -428,7 +428,9 @@ TEST(ConstantEnvironment, SurfaceSamplesFollowTheirPdf) {
       continue;
     }
     EXPECT_EQ(ls.L, Color(0.7f));
-    if (std::abs(ls.pdf - pdf(glm::dvec3(ls.wi))) > 1e-4 * ls.pdf) ++pdfWrong;
+    // The mixture's density in closed form: a quarter uniform, the rest cosine about n.
+    const double want = 0.25 / (4 * M_PI) + 0.75 * std::max(0.0f, glm::dot(ls.wi, n)) / M_PI;
+    if (std::abs(ls.pdf - want) > 1e-4 * want) ++pdfWrong;
     below += glm::dot(ls.wi, n) < 0;
     observed[binOf(glm::dvec3(ls.wi))] += 1;
   }

@@ -50,6 +50,10 @@ class StudyDiff(unittest.TestCase):
         self.assertIn("0.0572 → 0.0202", lines[3])
         self.assertIn("— → 0.0390", lines[4])  # no old hybrid run
 
+    def test_infinite_figures_are_shown_as_written(self):
+        lines = self.run_diff("bump,,flagship,1,4,16,inf,0.05\n", "bump,,flagship,1,4,16,inf,0.02\n")
+        self.assertIn("inf → inf", lines[2])
+
     def test_methods_filter(self):
         lines = self.run_diff("bump,,flagship,1,4,16,0.9,0.05\n",
                               "bump,,flagship,1,4,16,0.5,0.02\nnone,,flagship,1,4,16,0.5,0.03\n",

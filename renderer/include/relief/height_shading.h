@@ -23,7 +23,9 @@ struct BumpSettings {
   float fixedStep = 0.0f;                   // "step" in UV; 0: from the pixel footprint
   bool normalVariation = true;              // "normal_variation"
   bool useGradient = false;                 // "use_gradient": the field's exact gradient
-  bool filtered = false;                    // "derivatives": "filtered" (the default)
+  // "derivatives": "filtered"; fromParams makes it the default, a default-constructed
+  // BumpSettings (the normal-map bake) keeps finite differences.
+  bool filtered = false;
 
   static BumpSettings fromParams(const Params& params) {
     BumpSettings s;

@@ -163,7 +163,9 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
   out.normals.assign(size_t(W) * H, vec3(0, 0, 1));
   std::vector<TexelState> state(size_t(W) * H, TexelState::Uncovered);
   const vec2 texelUv = layout.extent / vec2(W, H);
-  const heightshading::BumpSettings settings;  // bump's defaults
+  // Finite differences over one texel (a default BumpSettings): the bake differentiates the
+  // height itself, as bump's filtered lookup does where the map is magnified.
+  const heightshading::BumpSettings settings;
 
   // Bump's normal at sp, over a footprint of one texel, in the frame normalmap reads with.
   auto valueAt = [&](ShadingPoint sp, bool* degenerate) {

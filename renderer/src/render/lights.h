@@ -29,8 +29,8 @@ class Light {
   // on a surface with normal nLight (ignored by lights that do not need them).
   virtual float pdf(const glm::vec3& p, const glm::vec3& wi, float t,
                     const glm::vec3& nLight) const = 0;
-  // The same, from a surface point whose geometric normal, turned toward the side being lit,
-  // is n (zero when there is no surface): lights that can sample better knowing the surface
+  // The same, from a surface point whose geometric normal, turned toward the viewer's side, is
+  // n (zero when there is no surface): lights that can sample better knowing the surface
   // override both; the default ignores n. Integrators that pass n to one pass it to the other.
   virtual bool sampleFrom(const glm::vec3& p, const glm::vec3& n, const glm::vec2& u,
                           LightSample* out) const {

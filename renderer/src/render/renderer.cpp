@@ -108,6 +108,10 @@ Image Renderer::render(RenderStats* stats) {
   tbb::enumerable_thread_specific<Arena> arenas;
   tbb::enumerable_thread_specific<RayCounts> counts;
   accel_->setRecording(recording_);  // the integrator's rays only (relief bench)
+  struct StopRecording {  // also when the render throws
+    EmbreeAccel& accel;
+    ~StopRecording() { accel.setRecording(nullptr); }
+  } stopRecording{*accel_};
   const auto start = std::chrono::steady_clock::now();
   forEachTile("render", rect, [&](int x, int y) {
     Arena& arena = arenas.local();
@@ -123,7 +127,7 @@ Image Renderer::render(RenderStats* stats) {
   });
   const double renderSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  accel_->setRecording(nullptr);
+  accel_->setRecording(nullptr);  // the surface channels' rays are not the integrator's
   Image image = film.finish(part);
   // Not in render_s: one untimed ray per pixel, the same for every method.
   addSurfaceChannels(rect, &image);

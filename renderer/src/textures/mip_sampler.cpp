@@ -279,6 +279,13 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
                         float dtdy, float* out, float* ds, float* dt) const {
   const int nc = channels_;
   for (int c = 0; c < nc; ++c) out[c] = 0.0f;
+  if (ds)
+    for (int c = 0; c < nc; ++c) ds[c] = 0.0f;
+  if (dt)
+    for (int c = 0; c < nc; ++c) dt[c] = 0.0f;
+  // Coordinates far outside the image (or not finite) cannot index texels: 0, as outside a
+  // black border.
+  if (!(std::fabs(s) < 1e6f) || !(std::fabs(t) < 1e6f)) return;
   float dx[4] = {0, 0, 0, 0}, dy[4] = {0, 0, 0, 0};
   const bool derivatives = ds || dt;
   // Periodic: into [0, 1) once, so that texel indices rarely need wrapping (a division).

@@ -2,7 +2,8 @@
 // filter over it, where OpenImageIO's TextureSystem spends about a microsecond per call (tile
 // cache, per-call options, locks). The levels are OpenImageIO's own, read back from the
 // TextureSystem, and the filter follows the TextureSystem's anisotropic lookup step by step
-// (OIIO 2.4, texturesys.cpp), so a render's images do not change with the path:
+// (OIIO 2.4, texturesys.cpp), so values do not change with the path (derivatives of heights
+// do where minified: see addSlopes):
 //   * the footprint is an ellipse whose diameters the pixel-to-pixel derivatives span; its
 //     axes are the square roots of the eigenvalues of dx dxᵀ + dy dyᵀ;
 //   * at most `maxAniso` times longer than wide (beyond, the major axis is taken halfway to

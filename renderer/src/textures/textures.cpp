@@ -71,7 +71,7 @@ TextureFileRecorder::~TextureFileRecorder() {
 size_t textureBytesRead(const TextureFiles& files) {
   std::map<std::string, size_t> bytesOf;
   for (const auto& f : files)
-    if (f && f->read.load(std::memory_order_relaxed)) bytesOf[f->path] = f->bytes;
+    if (f && f->read.load(std::memory_order_relaxed)) bytesOf[f->path] = f->bytes.load();
   size_t total = 0;
   for (const auto& [path, bytes] : bytesOf) total += bytes;
   return total;
@@ -348,8 +348,9 @@ std::shared_ptr<const MipSampler> sharedSampler(const ImageLookup& l) {
 void ImageLookup::enableFastPath() {
   fastPath.reset();
   if (!imageFastPath() || !handle || nchannels < 1 || nchannels > 4) return;
-  // The float pyramid: 4/3 of level 0.
-  const double bytes = double(width) * double(height) * double(nchannels) * 4.0 * 4.0 / 3.0;
+  // The pyramid at its largest: 4/3 of level 0 as floats, heights with two slope floats more.
+  const double perTexel = 4.0 * nchannels + (slopes && nchannels == 1 ? 8.0 : 0.0);
+  const double bytes = double(width) * double(height) * perTexel * 4.0 / 3.0;
   if (bytes > double(kFastPathMaxBytes)) return;
   fastPath = std::make_shared<FastPathSlot>();
 }
@@ -373,7 +374,7 @@ ImageLookup ImageLookup::open(const std::string& path, const std::string& where)
   l.path = path;
   l.file = std::make_shared<TextureFile>();
   l.file->path = path;
-  l.file->bytes = mipChainBytes(spec);
+  l.file->bytes.store(mipChainBytes(spec));
   if (gRecording) gRecording->push_back(l.file);
   l.width = spec.width;
   l.height = spec.height;
@@ -397,7 +398,7 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
     std::call_once(fastPath->built, [&] {
       fastPath->sampler = sharedSampler(*this);
       // The render holds the float pyramid (the TextureSystem's tiles of it are evictable).
-      if (fastPath->sampler && file) file->bytes = fastPath->sampler->bytes();
+      if (fastPath->sampler && file) file->bytes.store(fastPath->sampler->bytes());
     });
     sampler = fastPath->sampler.get();
   }

@@ -44,12 +44,13 @@ std::unique_ptr<HeightField> makeHeightField(const nlohmann::json& spec, float s
 // ---------------------------------------------------------------------------------------
 // Host-internal helpers shared by textures, height fields and normal-map generation.
 
-// An image file read through the TextureSystem and the bytes its cache holds for it once read:
-// every MIP level (automip builds them for plain files) at the file's pixel format. `read`
-// is set by the first lookup, so a file a render never samples costs it nothing.
+// An image file a render reads and the bytes held for it once read: the TextureSystem cache's
+// MIP chain at the file's pixel format, or on the fast path the pyramid of the channels read
+// (with heights' slopes). `read` is set by the first lookup, so a file a render never samples
+// costs it nothing.
 struct TextureFile {
   std::string path;
-  size_t bytes = 0;
+  std::atomic<size_t> bytes{0};
   std::atomic<bool> read{false};
 };
 using TextureFiles = std::vector<std::shared_ptr<TextureFile>>;
@@ -80,8 +81,8 @@ struct FastPathSlot {
   std::shared_ptr<const MipSampler> sampler;  // null: the TextureSystem serves the lookups
 };
 
-// One filtered lookup path into the process-wide TextureSystem (OpenImageIO types are kept
-// out of this header). `open` resolves the texture handle once and throws InputError
+// One filtered lookup path into an image: the in-memory fast path, else the process-wide
+// TextureSystem (OpenImageIO types are kept out of this header). `open` resolves the texture handle once and throws InputError
 // ("<where>: cannot read texture '<path>': <reason>") when the file is missing/unreadable.
 struct ImageLookup {
   std::string path;        // the file as the user named it (resolved)
@@ -103,11 +104,12 @@ struct ImageLookup {
   bool slopes = false;
 
   static ImageLookup open(const std::string& path, const std::string& where);
-  // Called once nchannels and firstChannel are final: later lookups go through an in-memory
-  // MIP pyramid of those channels instead of the TextureSystem.
+  // Called once nchannels, firstChannel, wrap and slopes are final: later lookups go through an
+  // in-memory MIP pyramid of those channels instead of the TextureSystem.
   void enableFastPath();
   // Writes `nchannels` floats to out; with dout_du/dout_dv, also the derivatives of the
-  // filtered result with respect to u and v (OpenImageIO differentiates its filter).
+  // filtered result with respect to u and v (of the filter itself; for heights on the fast
+  // path, where minified, the levels' interpolated slopes).
   void lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, float* out,
               float* dout_du = nullptr, float* dout_dv = nullptr) const;
 };
