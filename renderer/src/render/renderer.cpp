@@ -47,9 +47,14 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options)
   // Texture memory counts what this render reads (dicing included), not the loader's reads.
   if (scene.resources) scene.resources->forgetTextureReads();
   camera_ = makeCamera(scene);
-  geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
-  lights_ = std::make_unique<LightSet>(scene, *geometry_);
-  accel_ = std::make_unique<EmbreeAccel>(*geometry_, options.accel);
+  // Dicing and Embree's build run on TBB too: with the render's thread count.
+  const int threads =
+      options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena(threads).execute([&] {
+    geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
+    lights_ = std::make_unique<LightSet>(scene, *geometry_);
+    accel_ = std::make_unique<EmbreeAccel>(*geometry_, options.accel);
+  });
   context_ = std::make_unique<RenderContext>(
       RenderContext{scene, *geometry_, *accel_, *lights_, camera_.pixelSpread()});
   integrator_ = makeIntegrator(scene.render.integrator, *context_);

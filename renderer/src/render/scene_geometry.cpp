@@ -70,8 +70,11 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
       if (fits) {
         budget -= out.triangleCount();
         dicedOf.emplace(i, std::move(out));
-        edgePixels.insert(edgePixels.end(), report.onScreenEdgePixels.begin(),
-                          report.onScreenEdgePixels.end());
+        if (edgePixels.empty())
+          edgePixels = std::move(report.onScreenEdgePixels);
+        else
+          edgePixels.insert(edgePixels.end(), report.onScreenEdgePixels.begin(),
+                            report.onScreenEdgePixels.end());
         stats.edgesAtMaxDepth += report.atMaxDepth;
       }
       // Failed attempts held their tables too: the peak is over all of them.
