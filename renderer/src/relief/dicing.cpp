@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 #include <tbb/task_arena.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <cmath>
@@ -187,9 +188,7 @@ struct Plan {
   std::vector<Tag> tags;  // one per vertex (all lie on shared edges)
   std::vector<Piece> pieces;
   uint32_t planEdges = 0;
-  size_t bytes() const {
-    return sizeof(Plan) + capacityBytes(vertices) + capacityBytes(tags) + capacityBytes(pieces);
-  }
+  size_t bytes = 0;  // its arrays, and its dicer's tables while it planned
 };
 
 glm::vec3 finalNormal(const glm::vec3& copyNormal, const glm::vec3& flat, const glm::vec3& bumped) {
@@ -706,6 +705,14 @@ struct BaseEdge {
   bool ownerAlone = true;  // the owner's triangle holds no other copy of it
 };
 
+// Pieces diced together, and what they made.
+struct Window {
+  std::vector<Piece> pieces;
+  std::vector<std::shared_ptr<Plan>> planOf;  // the plan each piece came from, if any
+  std::vector<DicedPiece> diced;
+  size_t bytes = 0;  // all of it, the plans it reads, and the dicers' tables while dicing
+};
+
 // Dices a mesh: pieces in parallel, merged in the serial dicer's order, so the vertex and
 // index arrays are the same whatever the thread count.
 class Dicer {
@@ -715,7 +722,7 @@ class Dicer {
       : base_(base),
         ctx_{height, camera, options},
         canon_(Counted<uint32_t>(&bytes_)),
-        welded_(Counted<Vertex>(&bytes_)),
+        baseVertex_(Counted<Vertex>(&bytes_)),
         edgeOf_(Counted<uint32_t>(&bytes_)),
         baseEdges_(Counted<BaseEdge>(&bytes_)),
         estimate_(Counted<float>(&bytes_)),
@@ -746,79 +753,108 @@ class Dicer {
   bool run(Mesh* result, DicedMeshReport* report) {
     report_ = report;
     const size_t triangles = base_.triangleCount();
+    nextTriangle_ = triangles;
     estimate_.resize(triangles);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, triangles), [&](const auto& range) {
       for (size_t t = range.begin(); t != range.end(); ++t) estimate_[t] = pieceRates(t);
     });
     size_t peak = bytes_.peak;
-    const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
     // The serial dicer's order: base triangles from the last to the first, each one's parts
-    // depth first. Windows of pieces are diced in parallel, then merged in that order.
-    size_t next = triangles;  // base triangles not yet planned: [0, next)
-    std::shared_ptr<Plan> plan;
-    size_t planPiece = 0;
-    std::vector<Piece> window;
-    std::vector<std::shared_ptr<Plan>> planOf;
-    std::vector<DicedPiece> diced;
-    while (true) {
-      bytes_.peak = bytes_.current;  // this window's peak
-      window.clear();
-      planOf.clear();
-      double estimate = 0;
-      while (estimate < kWindowTriangles && window.size() < kWindowPieces) {
-        if (plan && planPiece < plan->pieces.size()) {
-          window.push_back(plan->pieces[planPiece++]);
-          planOf.push_back(plan);
-          estimate += window.back().estimate;
-          if (planPiece == plan->pieces.size()) plan.reset();  // the window holds it now
-          continue;
-        }
-        if (next == 0) break;
-        const uint32_t t = uint32_t(--next);
-        if (estimate_[t] > kPieceRates) {
-          plan = makePlan(t);
-          planPiece = 0;
-          continue;
-        }
-        window.push_back(basePiece(t));
-        window.back().estimate = std::max(1.0, double(estimate_[t]) * estimate_[t]);
-        planOf.push_back(nullptr);
-        estimate += window.back().estimate;
-      }
-      if (window.empty()) break;
-      diced.clear();
-      diced.resize(window.size());
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, window.size(), 1), [&](const auto& range) {
-        for (size_t i = range.begin(); i != range.end(); ++i) {
-          PieceDicer dicer(ctx_, window[i]);
-          dicer.dice(&diced[i]);
-        }
+    // depth first. A window of pieces is diced in parallel while the window before it is
+    // merged, in that order, by one task (the only one that touches the merge's tables).
+    Window windows[2];
+    tbb::task_group merging;
+    bool merged = true;
+    size_t mergePeak = 0, mergingBytes = 0;
+    for (size_t k = 0;; ++k) {
+      Window& w = windows[k % 2];
+      fill(&w);
+      if (w.pieces.empty()) break;
+      dice(&w);
+      merging.wait();
+      if (!merged) return false;
+      // Alive together: the merge's tables, the window merged and the one diced meanwhile.
+      peak = std::max(peak, mergePeak + mergingBytes + w.bytes);
+      mergingBytes = w.bytes;
+      merging.run([&, window = &w] {
+        bytes_.peak = bytes_.current;
+        merged = mergeWindow(window);
+        mergePeak = bytes_.peak;
       });
-      // Alive together: the window and its results, and at most one dicer's tables a thread.
-      size_t windowBytes = capacityBytes(window) + capacityBytes(diced), scratch = 0;
-      for (const DicedPiece& d : diced) {
-        windowBytes += d.bytes();
-        scratch = std::max(scratch, d.scratchBytes);
-      }
-      windowBytes += std::min(threads, window.size()) * scratch;
-      for (size_t i = 0; i < window.size(); ++i) {
-        if (!merge(window[i], planOf[i], diced[i])) return false;
-        diced[i] = DicedPiece();
-      }
-      peak = std::max(peak, bytes_.peak + windowBytes);
     }
+    merging.wait();
+    if (!merged) return false;
+    peak = std::max(peak, mergePeak + mergingBytes);
     finishTriangle();
-    plan.reset();
     finishNormals();
     if (report) {
       report->atMaxDepth = atMaxDepth_;
-      report->peakBytes = std::max(peak, bytes_.peak);
+      report->peakBytes = peak;
     }
     *result = std::move(out_);
     return true;
   }
 
  private:
+  // The next pieces in dicing order, about kWindowTriangles of output (planning big base
+  // triangles as they come). Reads only what merging leaves alone.
+  void fill(Window* w) {
+    w->pieces.clear();
+    w->planOf.clear();
+    double estimate = 0;
+    while (estimate < kWindowTriangles && w->pieces.size() < kWindowPieces) {
+      if (plan_ && planPiece_ < plan_->pieces.size()) {
+        w->pieces.push_back(plan_->pieces[planPiece_++]);
+        w->planOf.push_back(plan_);
+        estimate += w->pieces.back().estimate;
+        if (planPiece_ == plan_->pieces.size()) plan_.reset();  // the windows hold it now
+        continue;
+      }
+      if (nextTriangle_ == 0) break;
+      const uint32_t t = uint32_t(--nextTriangle_);
+      if (estimate_[t] > kPieceRates) {
+        plan_ = makePlan(t);
+        planPiece_ = 0;
+        continue;
+      }
+      w->pieces.push_back(basePiece(t));
+      w->pieces.back().estimate = std::max(1.0, double(estimate_[t]) * estimate_[t]);
+      w->planOf.push_back(nullptr);
+      estimate += w->pieces.back().estimate;
+    }
+  }
+
+  void dice(Window* w) const {
+    w->diced.clear();
+    w->diced.resize(w->pieces.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, w->pieces.size(), 1), [&](const auto& range) {
+      for (size_t i = range.begin(); i != range.end(); ++i) {
+        PieceDicer dicer(ctx_, w->pieces[i]);
+        dicer.dice(&w->diced[i]);
+      }
+    });
+    const size_t threads = size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+    size_t scratch = 0;
+    w->bytes = capacityBytes(w->pieces) + capacityBytes(w->planOf) + capacityBytes(w->diced);
+    for (const DicedPiece& d : w->diced) {
+      w->bytes += d.bytes();
+      scratch = std::max(scratch, d.scratchBytes);
+    }
+    w->bytes += std::min(threads, w->pieces.size()) * scratch;
+    const Plan* counted = nullptr;
+    for (const auto& plan : w->planOf)
+      if (plan && plan.get() != counted) w->bytes += (counted = plan.get())->bytes;
+  }
+
+  // Merges a window's pieces in order (and frees their results); false over the budget.
+  bool mergeWindow(Window* w) {
+    for (size_t i = 0; i < w->pieces.size(); ++i) {
+      if (!merge(w->pieces[i], w->planOf[i], w->diced[i])) return false;
+      w->diced[i] = DicedPiece();
+    }
+    return true;
+  }
+
   // Welds the base vertices by position; each welded point moves along the normalised sum
   // of its copies' normals, by the height at its first copy's UV.
   void weldBase() {
@@ -830,12 +866,12 @@ class Dicer {
       for (uint32_t v = 0; v < n; ++v)
         canon_[v] = first.emplace(out_.positions[v], v).first->second;
     }
-    welded_.assign(n, Vertex());
-    for (uint32_t v = 0; v < n; ++v) welded_[canon_[v]].direction += unit(out_.normals[v]);
+    baseVertex_.assign(n, Vertex());
+    for (uint32_t v = 0; v < n; ++v) baseVertex_[canon_[v]].direction += unit(out_.normals[v]);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, uint32_t(n)), [&](const auto& range) {
       for (uint32_t v = range.begin(); v != range.end(); ++v) {
         if (canon_[v] != v) continue;
-        Vertex& w = welded_[v];
+        Vertex& w = baseVertex_[v];
         glm::vec3 d = unit(w.direction);
         if (d == glm::vec3(0)) d = unit(out_.normals[v]);  // opposite copies cancelled
         w.direction = d;
@@ -843,11 +879,15 @@ class Dicer {
         ctx_.displace(out_.uvs[v], &w);
       }
     });
-    // The output starts with the base vertices, displaced.
+    // Every copy carries its welded point's data; the output starts with them, displaced.
     out_.heights.resize(n);
     for (size_t v = 0; v < n; ++v) {
-      out_.positions[v] = welded_[canon_[v]].displaced;
-      out_.heights[v] = welded_[canon_[v]].height;
+      Vertex& x = baseVertex_[v];
+      if (canon_[v] != v) x = baseVertex_[canon_[v]];
+      x.uv = out_.uvs[v];
+      x.normal = out_.normals[v];
+      out_.positions[v] = x.displaced;
+      out_.heights[v] = x.height;
     }
     flat_.assign(n, glm::vec3(0));
     bumped_.assign(n, glm::vec3(0));
@@ -898,10 +938,7 @@ class Dicer {
     p.triangle = t;
     for (int k = 0; k < 3; ++k) {
       const uint32_t v = base_.indices[3 * t + k];
-      Vertex x = welded_[canon_[v]];
-      x.uv = out_.uvs[v];
-      x.normal = out_.normals[v];
-      p.corner[k].v = x;
+      p.corner[k].v = baseVertex_[v];
       p.corner[k].source = v;
     }
     for (int e = 0; e < 3; ++e) {
@@ -920,7 +957,7 @@ class Dicer {
       const uint32_t oi = base_.indices[be.owner],
                      oj = base_.indices[be.owner - be.owner % 3 + (be.owner + 1) % 3];
       auto ownerUv = [&](uint32_t v) {
-        return canon_[oi] == canon_[v] ? out_.uvs[oi] : out_.uvs[oj];
+        return canon_[oi] == canon_[v] ? baseVertex_[oi].uv : baseVertex_[oj].uv;
       };
       pe.shared.ownerUv[0] = ownerUv(i);
       pe.shared.ownerUv[1] = ownerUv(j);
@@ -947,41 +984,39 @@ class Dicer {
     const Piece root = basePiece(t);
     PieceDicer dicer(ctx_, root);
     dicer.plan(plan.get());
-    // The plan is held until its triangle is merged, the dicer's tables only while it plans.
-    bytes_.add(plan->bytes() + dicer.scratchBytes());
-    bytes_.remove(dicer.scratchBytes());
+    plan->bytes = sizeof(Plan) + capacityBytes(plan->vertices) + capacityBytes(plan->tags) +
+                  capacityBytes(plan->pieces) + dicer.scratchBytes();
     return plan;
   }
 
   // Starts merging base triangle t (its plan's tables, if it has one).
   void startTriangle(uint32_t t, std::shared_ptr<const Plan> plan) {
     triangle_ = t;
-    plan_ = std::move(plan);
+    merging_ = std::move(plan);
     planMerged_ = planTag_ = 0;
-    if (plan_) {
-      planTables_.assign(plan_->planEdges, EdgeMidpoints(&bytes_));
-      planVertex_.assign(plan_->vertices.size(), kNone);
-      planSlot_.assign(plan_->vertices.size(), kNone);
+    if (merging_) {
+      planTables_.assign(merging_->planEdges, EdgeMidpoints(&bytes_));
+      planVertex_.assign(merging_->vertices.size(), kNone);
+      planSlot_.assign(merging_->vertices.size(), kNone);
     }
   }
 
   // Base triangle done: free what no later triangle reads.
   void finishTriangle() {
     if (triangle_ == kNone) return;
-    if (plan_) mergePlanVertices(uint32_t(plan_->vertices.size()));
+    if (merging_) mergePlanVertices(uint32_t(merging_->vertices.size()));
     for (int e = 0; e < 3; ++e) {
       const uint32_t edge = edgeOf_[3 * triangle_ + e];
       if (baseEdges_[edge].lowest == triangle_)
         CountedVector<Midpoint>(Counted<Midpoint>(&bytes_)).swap(baseTables_[edge].entries);
     }
-    if (plan_) {
+    if (merging_) {
       CountedVector<EdgeMidpoints>(Counted<EdgeMidpoints>(&bytes_)).swap(planTables_);
       CountedVector<uint32_t>(Counted<uint32_t>(&bytes_)).swap(planVertex_);
       CountedVector<uint32_t>(Counted<uint32_t>(&bytes_)).swap(planSlot_);
-      bytes_.remove(plan_->bytes());
     }
     triangle_ = kNone;
-    plan_.reset();
+    merging_.reset();
   }
 
   uint32_t push(const VertexOut& v) {
@@ -1036,10 +1071,10 @@ class Dicer {
   void mergePlanVertices(uint32_t end) {
     for (; planMerged_ < end; ++planMerged_) {
       const uint32_t local = 3 + planMerged_;
-      const VertexOut& v = plan_->vertices[planMerged_];
+      const VertexOut& v = merging_->vertices[planMerged_];
       uint32_t slot;
-      if (planTag_ < plan_->tags.size() && plan_->tags[planTag_].vertex == local)
-        planVertex_[planMerged_] = resolve(plan_->tags[planTag_++], v, &slot);
+      if (planTag_ < merging_->tags.size() && merging_->tags[planTag_].vertex == local)
+        planVertex_[planMerged_] = resolve(merging_->tags[planTag_++], v, &slot);
       else
         planVertex_[planMerged_] = loose(v, &slot);
       planSlot_[planMerged_] = slot;
@@ -1052,7 +1087,7 @@ class Dicer {
       finishTriangle();
       startTriangle(piece.triangle, plan);
     }
-    if (plan_) mergePlanVertices(piece.planVerticesBefore);
+    if (merging_) mergePlanVertices(piece.planVerticesBefore);
     if (d.overBudget) return false;
     const size_t n = 3 + d.vertices.size();
     vertexOf_.resize(n);
@@ -1113,17 +1148,22 @@ class Dicer {
   ByteCounter bytes_;  // declared before the tables it counts
   Mesh out_;
   DicedMeshReport* report_ = nullptr;
-  // Per base vertex: its welded point (the first copy at its position) and, there, the
-  // point's direction, displaced position and height.
+  // Per base vertex: its welded point (the first copy at its position), and the copy with
+  // that point's direction, displaced position and height (what pieces start from).
   CountedVector<uint32_t> canon_;
-  CountedVector<Vertex> welded_;
+  CountedVector<Vertex> baseVertex_;
   CountedVector<uint32_t> edgeOf_;  // per triangle edge (3·t + e): its welded base edge
   CountedVector<BaseEdge> baseEdges_;
   CountedVector<float> estimate_;            // per base triangle: its longest split edge in rates
   CountedVector<EdgeMidpoints> baseTables_;  // per base edge, until its last triangle is merged
+  // Filling windows: base triangles not yet cut into pieces ([0, nextTriangle_)), and the
+  // plan whose pieces are being handed out.
+  size_t nextTriangle_ = 0;
+  std::shared_ptr<Plan> plan_;
+  size_t planPiece_ = 0;
   // The base triangle being merged, its plan, and the plan's edges and vertices merged so far.
   uint32_t triangle_ = kNone;
-  std::shared_ptr<const Plan> plan_;
+  std::shared_ptr<const Plan> merging_;
   uint32_t planMerged_ = 0, planTag_ = 0;
   CountedVector<EdgeMidpoints> planTables_;
   CountedVector<uint32_t> planVertex_, planSlot_;
