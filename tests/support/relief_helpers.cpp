@@ -52,9 +52,12 @@ FunctionHeight::FunctionHeight(Fn h, GradFn gradient, float featureSize, std::st
       name_(std::move(name)) {}
 
 float FunctionHeight::eval(const vec2& uv, const vec2& duvdx, const vec2& duvdy) const {
-  lastDuvdx = duvdx;
-  lastDuvdy = duvdy;
-  evaluatedAt.push_back(uv);
+  {
+    std::lock_guard<std::mutex> lock(record_);
+    lastDuvdx = duvdx;
+    lastDuvdy = duvdy;
+    evaluatedAt.push_back(uv);
+  }
   return float(h_(uv.x, uv.y));
 }
 

@@ -7,6 +7,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -50,6 +51,7 @@ class FunctionHeight final : public HeightField {
   mutable std::vector<vec2> evaluatedAt;  // every uv looked up, in order
 
  private:
+  mutable std::mutex record_;  // eval is called from many threads (dicing, renders)
   Fn h_;
   GradFn gradient_;
   float featureSize_;

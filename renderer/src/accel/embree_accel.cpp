@@ -19,6 +19,18 @@ void errorCallback(void*, RTCError code, const char* message) {
 
 RTCGeometry makeTriangles(RTCDevice device, const Mesh& mesh) {
   RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  static_assert(sizeof(glm::vec3) == 3 * sizeof(float), "positions are packed float3");
+  if (mesh.positions.capacity() > mesh.positions.size()) {
+    // Shared, so the vertices and indices are held once: the mesh outlives the scene and
+    // stays unchanged, and Embree's 16-byte loads of the last vertex read into its spare
+    // capacity (SceneGeometry leaves one element; other meshes are copied).
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                               mesh.positions.data(), 0, sizeof(glm::vec3), mesh.positions.size());
+    rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(),
+                               0, 3 * sizeof(uint32_t), mesh.triangleCount());
+    rtcCommitGeometry(g);
+    return g;
+  }
   // Copied into Embree-owned buffers, which Embree pads as its SIMD loads need.
   auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
       g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
@@ -40,6 +52,9 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
   const auto start = std::chrono::steady_clock::now();
   std::string config = options.deviceConfig;
   if (const char* env = std::getenv("RELIEF_EMBREE_CONFIG")) config = env;
+  if (geometry.triangleCount() >= options.compactFromTriangles && !options.compactBvh.empty() &&
+      config.find("tri_accel") == std::string::npos)
+    config += (config.empty() ? "tri_accel=" : ",tri_accel=") + options.compactBvh;
   device_ = rtcNewDevice(config.c_str());
   if (!device_)
     throw std::runtime_error("cannot create an Embree device with config '" + config + "'");

@@ -16,6 +16,14 @@ struct AccelOptions {
   // Embree device config. "isa=avx2" measured faster than the AVX-512 default on dense
   // meshes on the reference machine; RELIEF_EMBREE_CONFIG overrides.
   std::string deviceConfig = "isa=avx2";
+  // From this many triangles up, Embree's compact triangle BVH (its tri_accel setting,
+  // unless the config names one): quantised 8-wide nodes over triangles stored as indices
+  // into the mesh's own vertex buffer. On the flagship diced at rate 1 (2.27 M triangles)
+  // it holds 31 bytes per triangle where Embree's default (bvh8.triangle4v: full-precision
+  // nodes, vertices copied into the leaves) holds 68, builds 15% faster, traces 12% slower
+  // and gives the same pixels. Below, the default: there time matters more than memory.
+  size_t compactFromTriangles = size_t(1) << 20;
+  std::string compactBvh = "qbvh8.triangle4i";
   // Robust traversal: without it rays slip between the triangles of dense meshes.
   bool robust = true;
 };

@@ -26,6 +26,12 @@ Mesh toWorldSpace(const Mesh& m, const glm::mat4& toWorld) {
   return w;
 }
 
+// One spare element after the last position: Embree then traces the mesh's own arrays
+// (its 16-byte loads of the last vertex stay inside the allocation) instead of a copy.
+void leaveEmbreePadding(Mesh* m) {
+  m->positions.reserve(m->positions.size() + 1);
+}
+
 }  // namespace
 
 SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingStats* dicing) {
@@ -109,6 +115,10 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
     auto diced = dicedOf.find(index);
     if (diced != dicedOf.end()) {
       worldMeshes_.push_back(std::move(diced->second));
+      // Displacement's shading is the base's: only hybrid's bump reads the heights.
+      if (scene.render.relief == ReliefMethod::Displacement)
+        std::vector<float>().swap(worldMeshes_.back().heights);
+      leaveEmbreePadding(&worldMeshes_.back());
       r.mesh = &worldMeshes_.back();
       r.material = mesh.material;
       r.objectId = objectId++;
@@ -122,6 +132,7 @@ SceneGeometry::SceneGeometry(const Scene& scene, const Camera& camera, DicingSta
     r.normalToWorld = glm::transpose(glm::inverse(glm::mat3(inst.toWorld)));
     if (uses[inst.mesh] == 1) {
       worldMeshes_.push_back(toWorldSpace(mesh, inst.toWorld));
+      leaveEmbreePadding(&worldMeshes_.back());
       r.mesh = &worldMeshes_.back();
       r.instanced = false;
       r.toWorld = glm::mat4(1);
