@@ -154,7 +154,8 @@ TEST(CliRender, StatsJsonHasSensibleValues) {
   // Plane (2) + UV sphere (96 segments × 48 rings, ~9000) + quad light (2).
   EXPECT_GT(s["triangles"].get<double>(), 8000);
   EXPECT_LT(s["triangles"].get<double>(), 10000);
-  EXPECT_GT(s["peak_memory_bytes"].get<double>(), 1e6);
+  // At least the triangles' indices (12 bytes each), which the mesh and Embree share.
+  EXPECT_GT(s["peak_memory_bytes"].get<double>(), 12 * s["triangles"].get<double>());
   EXPECT_LT(s["peak_memory_bytes"].get<double>(), 8e9);
   EXPECT_EQ(s["spp"].get<int>(), 4);
   EXPECT_EQ(s["integrator"].get<std::string>(), "path");
