@@ -21,7 +21,8 @@
 //     returns 0. It multiplies f (eval and sample weight, not the pdf), so it is the visibility
 //     of the height field folded into the BSDF; the host's shadow rays still test the real
 //     geometry.
-// Every lookup is filtered over the hit's footprint.
+// The shading lookup is filtered over the hit's footprint, the marches' lookups over its
+// width (marchFootprint).
 //
 // Cannot do: silhouettes stay the base surface's (the shell has no outline: a bumpy sphere's
 // rim is smooth), the relief casts no shadow on other objects and receives none of its own
@@ -50,12 +51,27 @@ using namespace relief;
 // The height field's shell around one hit: where a direction runs in UV per unit of height.
 struct Shell {
   const HeightField* height;
-  vec2 duvdx, duvdy;  // footprint of every lookup
+  vec2 duvdx, duvdy;  // the marches' footprint (marchFootprint)
   float lo, hi;       // bounds of at()
   float offset;       // the height the geometry carries already (0 but on a displaced mesh)
+  float pixelSize;    // ½(|du/dx| + |du/dy|): the pixel's footprint in UV, for the step count
 
   float at(const vec2& uv) const { return height->eval(uv, duvdx, duvdy) - offset; }
 };
+
+// The footprint of the march's lookups: round, with the pixel footprint's area (radius
+// sqrt|det J|). At grazing views the pixel's footprint is long along the view direction,
+// which is the march's own direction in UV: the march samples that length step by step, so
+// filtering every step over all of it costs up to 15 anisotropic probes per step for little.
+// Measured on the flagship (16 spp, 1 thread): pom 0.65x the render time; whole-image RMSE
+// against displacement 0.0403 -> 0.0411 (two seeds each; the minor axis alone gave 0.0433,
+// noisier). The shading lookup at the found point keeps the full footprint.
+void marchFootprint(vec2* duvdx, vec2* duvdy) {
+  const float radius = std::sqrt(std::fabs(duvdx->x * duvdy->y - duvdx->y * duvdy->x));
+  if (!std::isfinite(radius)) return;
+  *duvdx = vec2(radius, 0.0f);
+  *duvdy = vec2(0.0f, radius);
+}
 
 // Multiplies the wrapped BSDF by the visibility of wi over the height field from the hit.
 class SelfShadowBsdf final : public Bsdf {
@@ -124,8 +140,10 @@ class PomMaterial final : public Material {
 
   const Bsdf* bsdf(const ShadingPoint& sp, Arena& arena) const override {
     if (!sp.hasUV) return nested_->bsdf(sp, arena);
-    Shell shell{height_, vec2(0.0f), vec2(0.0f), lo_, hi_, 0.0f};
+    Shell shell{height_, vec2(0.0f), vec2(0.0f), lo_, hi_, 0.0f, 0.0f};
     heightshading::footprint(sp, &shell.duvdx, &shell.duvdy);
+    shell.pixelSize = 0.5f * (glm::length(shell.duvdx) + glm::length(shell.duvdy));
+    marchFootprint(&shell.duvdx, &shell.duvdy);
     if (sp.hasGeometryHeight && std::isfinite(sp.geometryHeight)) {
       // The geometry carries part of it: march through the rest.
       shell.offset = sp.geometryHeight;
@@ -162,7 +180,7 @@ class PomMaterial final : public Material {
     if (!heightshading::uvOffset(sp, (sp.wo - sp.n * cosView) / cosClamped, &perHeight))
       return false;
     const float lengthUv = glm::length(perHeight) * (shell.hi - shell.lo);
-    const float footprint = std::max({0.5f * (glm::length(shell.duvdx) + glm::length(shell.duvdy)),
+    const float footprint = std::max({shell.pixelSize,
                                       height_->featureSize(), 1e-6f});
     const float wanted = std::ceil(lengthUv / footprint);
     const int steps = int(std::clamp(std::isfinite(wanted) ? wanted : float(maxSteps_),

@@ -209,5 +209,53 @@ TEST_F(SeedPlugins, PomWithoutARangeShadesAsBumpAndBadStepsAreRejected) {
   EXPECT_THROW(context_.create(spec("parallax", {{"derivatives", "exact"}})), InputError);
 }
 
+
+// A sine field that reports its range (so pom marches) and records every footprint it is
+// asked to filter over.
+class RangedRecordingHeight final : public HeightField {
+ public:
+  float eval(const vec2& uv, const vec2& dx, const vec2& dy) const override {
+    footprints.emplace_back(dx, dy);
+    return 0.02f * std::sin(12.0f * uv.x) * std::sin(9.0f * uv.y);
+  }
+  float featureSize() const override { return 1e-3f; }
+  bool range(float* lo, float* hi) const override {
+    *lo = -0.02f;
+    *hi = 0.02f;
+    return true;
+  }
+  const char* describe() const override { return "ranged sines"; }
+  mutable std::vector<std::pair<vec2, vec2>> footprints;
+};
+
+TEST_F(SeedPlugins, PomMarchesWithARoundFootprintOfThePixelsArea) {
+  // A grazing view with a footprint 8 times longer (along v, toward the viewer) than wide.
+  // The march's lookups are round with the same area: filtering each step over the whole
+  // long footprint would blur the profile it searches along that same direction.
+  auto* field = new RangedRecordingHeight;
+  context_.addHeight("ranged", std::unique_ptr<HeightField>(field));
+  const Material& pom =
+      *context_.create({{"type", "pom"}, {"height", "ranged"}, {"self_shadow", false},
+                        {"derivatives", "finite"}, {"material", {{"type", "probe"}}}});
+  ShadingPoint sp = planePoint(vec2(0.3f, 0.4f), 1.0f, 1.0f, 0.001f);
+  sp.dvdy = 0.008f;
+  sp.dpdy = sp.dpdv * 0.008f;
+  sp.wo = glm::normalize(vec3(0.0f, -1.0f, 0.15f));
+  Arena arena;
+  ASSERT_NE(pom.bsdf(sp, arena), nullptr);
+  const float area = 0.001f * 0.008f;
+  int round = 0, pixel = 0;
+  for (const auto& [dx, dy] : field->footprints) {
+    const float det = std::fabs(dx.x * dy.y - dx.y * dy.x);
+    EXPECT_NEAR(det, area, 1e-3f * area);
+    if (std::fabs(glm::length(dx) - glm::length(dy)) < 1e-6f * glm::length(dx)) ++round;
+    if (dx == sp.duvdx() && dy == sp.duvdy()) ++pixel;
+  }
+  // Every march step round; the shading's central differences (4 lookups) over the pixel's.
+  EXPECT_GE(round, 8);
+  EXPECT_EQ(pixel, 4);
+  EXPECT_EQ(round + pixel, int(field->footprints.size()));
+}
+
 }  // namespace
 }  // namespace relief::test
