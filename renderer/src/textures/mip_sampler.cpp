@@ -140,26 +140,6 @@ void MipSampler::addSlopes(Wrap wrap) {
   }
 }
 
-void MipSampler::accumulateSlopes(const Level& level, const Options& opt, float x, float y,
-                                  float weight, float* ds, float* dt) const {
-  const float fx0 = std::floor(x), fy0 = std::floor(y);
-  const float fx = x - fx0, fy = y - fy0;
-  const int x0 = int(fx0), y0 = int(fy0);
-  const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
-  for (int j = 0; j < 2; ++j) {
-    int iy;
-    if (!wrapIndex(y0 + j, level.height, opt.wrap, &iy)) continue;
-    for (int i = 0; i < 2; ++i) {
-      int ix;
-      if (!wrapIndex(x0 + i, level.width, opt.wrap, &ix)) continue;
-      const float* slope = level.slopes.data() + (size_t(iy) * size_t(level.width) + size_t(ix)) * 2;
-      const float w = weight * wx[i] * wy[j];
-      *ds += w * slope[0];
-      *dt += w * slope[1];
-    }
-  }
-}
-
 namespace {
 
 // The taps of one probe on one level, NC channels: values (and derivatives in texel units
@@ -231,6 +211,39 @@ void accumulateTaps(const MipSampler::Level& level, MipSampler::Wrap wrap, float
   }
 }
 
+// Bilinear value and slopes of a one-channel level at once (heights with slopes, minified):
+// the four texels' indices and weights are found once for both.
+template <class T>
+void accumulateValueAndSlopes(const MipSampler::Level& level, MipSampler::Wrap wrap, float x,
+                              float y, float weight, float* out, float* ds, float* dt) {
+  const float fx0 = std::floor(x), fy0 = std::floor(y);
+  const float fx = x - fx0, fy = y - fy0;
+  const int x0 = int(fx0), y0 = int(fy0);
+  const float wx[2] = {1.0f - fx, fx}, wy[2] = {1.0f - fy, fy};
+  int ix[2];
+  bool okx[2];
+  for (int i = 0; i < 2; ++i) okx[i] = wrapIndex(x0 + i, level.width, wrap, &ix[i]);
+  const T* texels = texelsOf<T>(level);
+  float v = 0.0f, a = 0.0f, b = 0.0f;
+  for (int j = 0; j < 2; ++j) {
+    int iy;
+    if (!wrapIndex(y0 + j, level.height, wrap, &iy)) continue;
+    const size_t row = size_t(iy) * size_t(level.width);
+    for (int i = 0; i < 2; ++i) {
+      if (!okx[i]) continue;
+      const size_t k = row + size_t(ix[i]);
+      const float w = wx[i] * wy[j];
+      const float* slope = level.slopes.data() + k * 2;
+      v += w * unit(texels[k]);
+      a += w * slope[0];
+      b += w * slope[1];
+    }
+  }
+  *out += weight * v;
+  *ds += weight * a;
+  *dt += weight * b;
+}
+
 template <class T, int NC>
 void accumulateChannels(const MipSampler::Level& level, MipSampler::Wrap wrap, bool bicubic,
                         float x, float y, float weight, float* out, float* dx, float* dy) {
@@ -272,6 +285,18 @@ void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic
     case Storage::Float:
       return accumulateStored<float>(channels_, level, opt.wrap, bicubic, x, y, weight, out, dx,
                                      dy);
+  }
+}
+
+void MipSampler::accumulateWithSlopes(const Level& level, const Options& opt, float x, float y,
+                                      float weight, float* out, float* ds, float* dt) const {
+  switch (storage_) {
+    case Storage::UInt8:
+      return accumulateValueAndSlopes<uint8_t>(level, opt.wrap, x, y, weight, out, ds, dt);
+    case Storage::UInt16:
+      return accumulateValueAndSlopes<uint16_t>(level, opt.wrap, x, y, weight, out, ds, dt);
+    case Storage::Float:
+      return accumulateValueAndSlopes<float>(level, opt.wrap, x, y, weight, out, ds, dt);
   }
 }
 
@@ -391,10 +416,11 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
     for (int i = 0; i < n; ++i) {
       const float ps = s + pos[i] * stepS, pt = t + pos[i] * stepT;
       const float x = ps * float(level.width) - 0.5f, y = pt * float(level.height) - 0.5f;
-      const bool own = derivatives && !slopes;
-      accumulate(level, opt, bicubic, x, y, lw[k] * weight[i], out, own ? ldx : nullptr,
-                 own ? ldy : nullptr);
-      if (slopes) accumulateSlopes(level, opt, x, y, lw[k] * weight[i], &dx[0], &dy[0]);
+      if (slopes)
+        accumulateWithSlopes(level, opt, x, y, lw[k] * weight[i], out, &dx[0], &dy[0]);
+      else
+        accumulate(level, opt, bicubic, x, y, lw[k] * weight[i], out, derivatives ? ldx : nullptr,
+                   derivatives ? ldy : nullptr);
     }
     if (derivatives)
       for (int ch = 0; ch < nc; ++ch) {  // texel coordinates per unit s, t on this level

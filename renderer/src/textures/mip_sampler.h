@@ -88,9 +88,10 @@ class MipSampler {
   // and weight × its derivatives in those coordinates to dx, dy when given.
   void accumulate(const Level& level, const Options& opt, bool bicubic, float x, float y,
                   float weight, float* out, float* dx, float* dy) const;
-  // Adds weight × the bilinear interpolation of the level's slopes (∂/∂s, ∂/∂t) to ds, dt.
-  void accumulateSlopes(const Level& level, const Options& opt, float x, float y, float weight,
-                        float* ds, float* dt) const;
+  // One channel with slopes, bilinear: adds weight × the value to out and weight × the
+  // interpolated slopes (∂/∂s, ∂/∂t) to ds, dt, in one pass over the four texels.
+  void accumulateWithSlopes(const Level& level, const Options& opt, float x, float y,
+                            float weight, float* out, float* ds, float* dt) const;
 
   std::vector<Level> levels_;
   int channels_;
