@@ -62,16 +62,39 @@ class Sampler {
 
   // Start dimension group g (each bounce uses its own groups, see the integrators).
   float get1D(int dim) { return sample(dim); }
-  glm::vec2 get2D(int dim) { return {sample(dim), sample(dim + 1)}; }
-  glm::vec3 get3D(int dim) { return {sample(dim), sample(dim + 1), sample(dim + 2)}; }
+  glm::vec2 get2D(int dim) {
+    float v[2];
+    samples(dim, 2, v);
+    return {v[0], v[1]};
+  }
+  glm::vec3 get3D(int dim) {
+    float v[3];
+    samples(dim, 3, v);
+    return {v[0], v[1], v[2]};
+  }
 
   float sample(int dim) const {
-    const uint32_t group = uint32_t(dim) >> 2;
-    const int inGroup = dim & 3;
-    const uint32_t groupSeed = hashCombine(pixelSeed_, group);
-    const uint32_t shuffled = nestedUniformScramble(sampleIndex_, groupSeed);
-    const uint32_t x = sobol4(shuffled, inGroup);
-    return toUnitFloat(nestedUniformScramble(x, hashCombine(groupSeed, uint32_t(inGroup) + 1)));
+    float v;
+    samples(dim, 1, &v);
+    return v;
+  }
+
+  // Dimensions dim .. dim + count − 1; within one group the group's seed and shuffled index
+  // are computed once (the same values as one at a time).
+  void samples(int dim, int count, float* out) const {
+    uint32_t group = ~0u, groupSeed = 0, shuffled = 0;
+    for (int k = 0; k < count; ++k) {
+      const int d = dim + k;
+      if (uint32_t(d) >> 2 != group) {
+        group = uint32_t(d) >> 2;
+        groupSeed = hashCombine(pixelSeed_, group);
+        shuffled = nestedUniformScramble(sampleIndex_, groupSeed);
+      }
+      const int inGroup = d & 3;
+      const uint32_t x = sobol4(shuffled, inGroup);
+      out[k] =
+          toUnitFloat(nestedUniformScramble(x, hashCombine(groupSeed, uint32_t(inGroup) + 1)));
+    }
   }
 
  private:
