@@ -100,6 +100,11 @@ nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStat
     j["dicing_edge_px_p99"] = dicing.edgePxP99;
     j["dicing_edge_px_max"] = dicing.edgePxMax;
     j["dicing_edges_over_rate"] = dicing.edgesOverRate;
+    // Memory per displaced triangle at peak: the meshes, Embree's BVH and dicing's tables
+    // (textures apart), over the triangles dicing made.
+    if (dicing.trianglesAfter > 0)
+      j["bytes_per_triangle"] =
+          double(memory.geometry + memory.embree + memory.dicingPeak) / double(dicing.trianglesAfter);
   }
   return j;
 }
