@@ -11,6 +11,12 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
+// The cosine between a surface's normal n and the unit direction wi, clamped at 0; 1 when
+// there is no surface (n zero).
+float facing(const glm::vec3& n, const glm::vec3& wi) {
+  return n == glm::vec3(0.0f) ? 1.0f : std::max(0.0f, glm::dot(n, wi));
+}
+
 class PointLight final : public Light {
  public:
   PointLight(const glm::vec3& p, const Color& intensity) : p_(p), intensity_(intensity) {}
@@ -29,6 +35,12 @@ class PointLight final : public Light {
     return 0;
   }
   float power() const override { return 4 * kPi * luminance(intensity_); }
+  float irradianceFrom(const glm::vec3& p, const glm::vec3& n) const override {
+    const glm::vec3 d = p_ - p;
+    const float d2 = glm::dot(d, d);
+    if (!(d2 > 0)) return 0;
+    return luminance(intensity_) / d2 * facing(n, d / std::sqrt(d2));
+  }
   bool isDelta() const override { return true; }
 
  private:
@@ -53,6 +65,9 @@ class DirectionalLight final : public Light {
   }
   float power() const override {
     return kPi * sceneRadius_ * sceneRadius_ * luminance(irradiance_);
+  }
+  float irradianceFrom(const glm::vec3&, const glm::vec3& n) const override {
+    return luminance(irradiance_) * facing(n, toLight_);
   }
   bool isDelta() const override { return true; }
 
@@ -96,6 +111,13 @@ class SphereLight final : public Light {
     return 1.0f / (2 * kPi * (1 - cosMax));
   }
   float power() const override { return kPi * 4 * kPi * r_ * r_ * luminance(radiance_); }
+  // A sphere of radiance L subtending sin²θ = r²/d² gives π L sin²θ facing it.
+  float irradianceFrom(const glm::vec3& p, const glm::vec3& n) const override {
+    const glm::vec3 toC = c_ - p;
+    const float d2 = glm::dot(toC, toC);
+    if (d2 <= r_ * r_ * 1.0001f) return 0;  // inside: not sampled (see sample)
+    return kPi * luminance(radiance_) * (r_ * r_ / d2) * facing(n, toC / std::sqrt(d2));
+  }
 
  private:
   glm::vec3 c_;
@@ -290,6 +312,10 @@ class EnvironmentLight final : public Light {
     return dist_.pdf(uv) / (2 * kPi * kPi * sinT);
   }
   float power() const override { return 4 * kPi * kPi * sceneRadius_ * sceneRadius_ * avg_; }
+  // A sky of mean luminance L over the hemisphere a surface sees gives it π L.
+  float irradianceFrom(const glm::vec3&, const glm::vec3&) const override {
+    return kPi * (pixels_.empty() ? luminance(scale_) : avg_);
+  }
   bool isEnvironment() const override { return true; }
 
  private:
@@ -361,6 +387,48 @@ LightSet::LightSet(const Scene& scene, SceneGeometry& geometry) {
   std::vector<float> powers;
   for (const auto& l : lights_) powers.push_back(std::max(l->power(), 0.0f));
   if (!lights_.empty()) select_ = Distribution1D(powers);
+  byContribution_ = !lights_.empty() && lights_.size() <= kMaxChosenByContribution;
+  for (const auto& l : lights_)
+    if (l->irradianceFrom(glm::vec3(0.0f), glm::vec3(0.0f)) < 0) byContribution_ = false;
+}
+
+bool LightSet::contributions(const glm::vec3& p, const glm::vec3& n, float* w) const {
+  if (!byContribution_) return false;
+  float sum = 0;
+  for (size_t i = 0; i < lights_.size(); ++i) {
+    const float e = lights_[i]->irradianceFrom(p, n);
+    w[i] = std::isfinite(e) && e > 0 ? e : 0.0f;
+    sum += w[i];
+  }
+  if (!(sum > 0) || !std::isfinite(sum)) return false;  // nothing reaches it: by power
+  for (size_t i = 0; i < lights_.size(); ++i) w[i] /= sum;
+  return true;
+}
+
+const Light* LightSet::chooseFrom(const glm::vec3& p, const glm::vec3& n, float u, float* pmf,
+                                  size_t* index) const {
+  float w[kMaxChosenByContribution];
+  if (!contributions(p, n, w)) return choose(u, pmf, index);  // by power alone
+  // One cdf over the mixture, so that each light takes one interval of u (stratified by the
+  // sampler as a whole, where two intervals per light would not be).
+  size_t i = 0;
+  float q = kPowerShare * select_.discretePmf(0) + (1 - kPowerShare) * w[0], cdf = q;
+  while (i + 1 < lights_.size() && !(u < cdf)) {
+    ++i;
+    q = kPowerShare * select_.discretePmf(i) + (1 - kPowerShare) * w[i];
+    cdf += q;
+  }
+  // Round-off at the top of the cdf: never a light of probability 0.
+  while (!(q > 0) && i > 0) q = kPowerShare * select_.discretePmf(--i) + (1 - kPowerShare) * w[i];
+  if (index) *index = i;
+  *pmf = q;
+  return lights_[i].get();
+}
+
+float LightSet::pmfFrom(const glm::vec3& p, const glm::vec3& n, size_t index) const {
+  float w[kMaxChosenByContribution];
+  if (!contributions(p, n, w)) return select_.discretePmf(index);
+  return kPowerShare * select_.discretePmf(index) + (1 - kPowerShare) * w[index];
 }
 
 const Light* LightSet::choose(float u, float* pmf, size_t* index) const {

@@ -41,6 +41,10 @@ class Light {
     return pdf(p, wi, t, nLight);
   }
   virtual float power() const = 0;  // a luminance-like weight for choosing lights
+  // Roughly the irradiance (luminance) the light gives at p on a surface facing n (zero n: no
+  // surface, facing the light), occlusion ignored: for choosing lights by what they
+  // contribute at a point. Negative when the light cannot tell (emissive meshes).
+  virtual float irradianceFrom(const glm::vec3& p, const glm::vec3& n) const { return -1.0f; }
   virtual bool isDelta() const { return false; }
   virtual bool isEnvironment() const { return false; }
   // Radiance of a ray escaping along d (environment only).
@@ -59,6 +63,16 @@ class LightSet {
   // Picks a light by power.
   const Light* choose(float u, float* pmf, size_t* index = nullptr) const;
   float pmf(size_t index) const { return select_.discretePmf(index); }
+  // Picks a light by what it contributes at p on a surface facing n (Light::irradianceFrom),
+  // with kPowerShare of the choices by power so that no light is ever left out (a light
+  // behind the surface still reaches it through transmission); by power alone when a light
+  // cannot estimate its contribution or there are more than kMaxChosenByContribution.
+  // pmfFrom is the probability chooseFrom gives `index` at the same p and n.
+  static constexpr float kPowerShare = 0.1f;
+  static constexpr size_t kMaxChosenByContribution = 8;
+  const Light* chooseFrom(const glm::vec3& p, const glm::vec3& n, float u, float* pmf,
+                          size_t* index = nullptr) const;
+  float pmfFrom(const glm::vec3& p, const glm::vec3& n, size_t index) const;
   const Light* environment() const { return environment_; }
   int environmentIndex() const { return environmentIndex_; }
   Color escaped(const glm::vec3& d) const {
@@ -66,8 +80,12 @@ class LightSet {
   }
 
  private:
+  // Each light's irradiance at p over their sum, into w; false when choosing by power.
+  bool contributions(const glm::vec3& p, const glm::vec3& n, float* w) const;
+
   std::vector<std::unique_ptr<Light>> lights_;
   Distribution1D select_;
+  bool byContribution_ = false;  // every light estimates its contribution, and few lights
   const Light* environment_ = nullptr;
   int environmentIndex_ = -1;
 };

@@ -1,6 +1,6 @@
 // Unidirectional path tracing (pbrt-v3's PathIntegrator): next-event estimation to one
-// light chosen by power, BSDF sampling, both combined with the power heuristic; Russian
-// roulette from the fourth bounce on.
+// light chosen by its estimated contribution at the point (LightSet::chooseFrom), BSDF
+// sampling, both combined with the power heuristic; Russian roulette from the fourth bounce on.
 #include "render/integrator.h"
 
 namespace relief {
@@ -18,7 +18,7 @@ class PathIntegrator final : public Integrator {
     Ray ray = cameraRay;
     bool specularBounce = true;  // the camera ray sees emitters unweighted
     float prevPdf = 0;
-    glm::vec3 prevP(0), prevN(0);
+    glm::vec3 prevP(0), prevN(0), prevChoiceN(0);
     const int maxDepth = ctx_.scene.render.maxDepth;
     for (int depth = 0;; ++depth) {
       ++(depth == 0 ? counts.camera : counts.bounce);
@@ -29,7 +29,7 @@ class PathIntegrator final : public Integrator {
           float w = 1;
           if (!specularBounce && ctx_.lights.environment()) {
             const float lightPdf =
-                ctx_.lights.pmf(size_t(ctx_.lights.environmentIndex())) *
+                ctx_.lights.pmfFrom(prevP, prevChoiceN, size_t(ctx_.lights.environmentIndex())) *
                 ctx_.lights.environment()->pdfFrom(prevP, prevN, ray.d, 0, glm::vec3(0));
             w = powerHeuristic(prevPdf, lightPdf);
           }
@@ -43,7 +43,7 @@ class PathIntegrator final : public Integrator {
         float w = 1;
         if (!specularBounce && s.record->light >= 0) {
           const Light& light = ctx_.lights.light(size_t(s.record->light));
-          const float lightPdf = ctx_.lights.pmf(size_t(s.record->light)) *
+          const float lightPdf = ctx_.lights.pmfFrom(prevP, prevChoiceN, size_t(s.record->light)) *
                                  light.pdfFrom(prevP, prevN, ray.d, s.hit.t, s.sp.ng);
           w = powerHeuristic(prevPdf, lightPdf);
         }
@@ -54,12 +54,14 @@ class PathIntegrator final : public Integrator {
       const glm::vec3 wo = s.sp.wo;
       // The geometric normal on the viewer's side: where lights that know the surface aim.
       const glm::vec3 litSide = glm::dot(s.sp.ng, wo) < 0 ? -s.sp.ng : s.sp.ng;
+      // Lights are chosen by what they give this side; surfaces that transmit see both.
+      const glm::vec3 choiceN = (flags & kTransmission) ? glm::vec3(0.0f) : litSide;
 
       // Next-event estimation.
       if (flags & (kDiffuse | kGlossy)) {
         const glm::vec3 ul = sampler.get3D(dims::light(depth));
         float pmf;
-        const Light* light = ctx_.lights.choose(ul.x, &pmf);
+        const Light* light = ctx_.lights.chooseFrom(s.sp.p, choiceN, ul.x, &pmf);
         LightSample ls;
         if (light && light->sampleFrom(s.sp.p, litSide, glm::vec2(ul.y, ul.z), &ls) &&
             ls.pdf > 0 && !isBlack(ls.L)) {
@@ -81,6 +83,7 @@ class PathIntegrator final : public Integrator {
       prevPdf = bs.pdf;
       prevP = s.sp.p;
       prevN = litSide;
+      prevChoiceN = choiceN;
       // Rough bounces widen the ray cone (used for texture filtering further down the path).
       const float extraSpread = specularBounce ? 0.0f : (bs.lobe & kDiffuse) ? 0.25f : 0.05f;
       ray = spawn(s, ray, bs.wi, extraSpread);
