@@ -49,6 +49,7 @@ Pair openBoth(const std::string& path, int channels, int wrap, int interp) {
   p.oiio.wrap = wrap;
   p.oiio.interpMode = interp;
   p.fast = p.oiio;
+  p.fast.stochasticLevels = false;  // the TextureSystem's blend of two levels
   p.fast.enableFastPath();
   EXPECT_TRUE(p.fast.fastPath);
   EXPECT_FALSE(p.oiio.fastPath);
@@ -226,6 +227,54 @@ TEST(MipSampler, AWholeImageFootprintIsTheMean) {
   p.fast.lookup(vec2(0.3f, 0.6f), vec2(4.0f, 0.0f), vec2(0.0f, 4.0f), &b);
   EXPECT_NEAR(b, mean, 1e-4);
   EXPECT_NEAR(b, a, 1e-4);
+}
+
+// Between two levels, one chosen with the probability of its weight. On one bright texel the
+// finer level is brighter than the coarser one at that texel, so every lookup there returns
+// one of two values; the coarser one is chosen with its blend weight (binomial, 4 standard
+// errors), the mean is the blend of both, and the same lookup always makes the same choice.
+// The choice is a hash of the footprint, so the steps of one march share it.
+TEST(MipSampler, StochasticLevelsChooseEachLevelByItsWeight) {
+  const int size = 64;
+  std::vector<float> data(size_t(size) * size, 0.0f);
+  data[size_t(32) * size + 32] = 1.0f;
+  const std::string path = scratchPath("impulse.exr");
+  writeImage(path, size, size, 1, data, OIIO::TypeDesc::FLOAT);
+  const Pair p = openBoth(path, 1, kPeriodic, kBilinear);
+  ImageLookup stochastic = p.fast;
+  stochastic.stochasticLevels = true;
+  // 2.7 texels wide: level 2 (16 texels across: 0.675 texel) blended with level 1 by
+  // 2 x 0.675 - 1 = 0.35.
+  const vec2 uv(32.5f / size, 32.5f / size), dx(2.7f / size, 0.0f), dy(0.0f, 2.7f / size);
+  const double coarseWeight = 2.0 * 0.675 - 1.0;
+  float blend;
+  p.fast.lookup(uv, dx, dy, &blend);
+  const int n = 20000;
+  int coarse = 0;
+  double sum = 0, fine = -1, low = -1;
+  for (int i = 0; i < n; ++i) {
+    // The choice follows the footprint: up to 200 and 100 ulps wider (the same texels and
+    // weights to 1e-4), another choice.
+    vec2 fx = dx, fy = dy;
+    for (int k = 0; k < i % 200; ++k) fx.x = std::nextafter(fx.x, 1.0f);
+    for (int k = 0; k < i / 200; ++k) fy.y = std::nextafter(fy.y, 1.0f);
+    float v, again;
+    stochastic.lookup(uv, fx, fy, &v);
+    stochastic.lookup(uv, fx, fy, &again);
+    ASSERT_EQ(v, again) << "deterministic";
+    sum += v;
+    if (v < blend) {
+      ++coarse;
+      low = v;
+    } else {
+      fine = v;
+    }
+  }
+  ASSERT_GT(low, 0.0);
+  ASSERT_GT(fine, low * 2) << "the levels differ at the bright texel";
+  const double se = std::sqrt(coarseWeight * (1 - coarseWeight) / n);
+  EXPECT_NEAR(double(coarse) / n, coarseWeight, 4 * se);
+  EXPECT_NEAR(sum / n, blend, 4 * se * (fine - low) + 1e-4);
 }
 
 // Off: every lookup stays with the TextureSystem.

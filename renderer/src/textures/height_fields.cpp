@@ -484,6 +484,11 @@ std::unique_ptr<HeightField> makeImageHeight(SpecReader* r, const std::string& f
   lookup.interpMode = interpName != "bilinear" ? OIIO::TextureOpt::InterpSmartBicubic
                                                : OIIO::TextureOpt::InterpBilinear;
   lookup.slopes = true;
+  // Both MIP levels blended: parallax occlusion mapping searches the heights (the first step
+  // below them), and a search over one level or the other is not on average the search over
+  // their blend (measured on the flagship: pom's mean moved by 17 of the reference's standard
+  // errors; bump gained nothing measurable).
+  lookup.stochasticLevels = false;
   lookup.enableFastPath();
   return std::make_unique<ImageHeight>(lookup, scale, wrapName, interpName);
 }

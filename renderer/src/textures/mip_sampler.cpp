@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 namespace relief {
@@ -109,6 +110,27 @@ namespace {
   dw[1] = 1.5f * f2 - 2.0f * f;
   dw[2] = -1.5f * f2 + f + 0.5f;
   dw[3] = 0.5f * f2;
+}
+
+// A number in [0, 1) from the lookup's footprint: deterministic (the same lookup, the same
+// choice, whatever the thread) and uncorrelated between pixels and between a pixel's samples
+// (their ray differentials differ), but the same for lookups that share a footprint — the
+// steps of one parallax-occlusion march, a finite difference's taps — so that those see one
+// level's consistent profile rather than a random level per step, which would bias searches.
+float levelChoice(float dsdx, float dtdx, float dsdy, float dtdy) {
+  uint32_t bits[4];
+  const float f[4] = {dsdx, dtdx, dsdy, dtdy};
+  std::memcpy(bits, f, sizeof bits);
+  uint32_t h = 0x5bd1e995u;
+  for (uint32_t b : bits) {
+    h ^= b + 0x9e3779b9u + (h << 6) + (h >> 2);
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+  }
+  return float(h >> 8) * 0x1p-24f;
 }
 
 }  // namespace
@@ -405,6 +427,14 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
     stepT = ey * reach;
   }
 
+  if (opt.stochasticLevels && lw[0] > 0.0f && lw[1] > 0.0f) {
+    // One of the two levels, with the probability of its weight (the filter's expectation).
+    if (levelChoice(dsdx, dtdx, dsdy, dtdy) < lw[1]) {
+      lw[0] = 0.0f, lw[1] = 1.0f;
+    } else {
+      lw[0] = 1.0f, lw[1] = 0.0f;
+    }
+  }
   for (int k = 0; k < 2; ++k) {
     if (lw[k] <= 0.0f) continue;
     const Level& level = levels_[size_t(lv[k])];

@@ -9,7 +9,8 @@
 //   * at most `maxAniso` times longer than wide (beyond, the major axis is taken halfway to
 //     maxAniso × minor and the minor axis widened to match: OIIO's conservative filter);
 //   * MIP levels: the first level whose shorter side makes the minor axis at most one texel,
-//     blended linearly in width with the level above (level 0 alone when magnified);
+//     blended linearly in width with the level above (level 0 alone when magnified); with
+//     Options::stochasticLevels one of the two, chosen with the probability of its weight;
 //   * max(1, ⌊2·aspect − 1⌋) probes along the major axis out to ±(major − minor), with
 //     weights exp(−2x²) when three or more (x the position over the major axis);
 //   * each probe bilinear, or with "smart bicubic" the uniform cubic B-spline on level 0 (and
@@ -71,6 +72,10 @@ class MipSampler {
     Wrap wrap = Wrap::Periodic;
     Interp interp = Interp::Bilinear;
     int maxAniso = 8;
+    // Between two MIP levels, look up one, chosen with the probability of its blend weight
+    // (stochastic texture filtering, Pharr et al. 2024), instead of both: half the taps, the
+    // same value in expectation. Off: the TextureSystem's blend of both.
+    bool stochasticLevels = false;
   };
   // `channels()` filtered values at (s, t) over the footprint (dsdx, dtdx), (dsdy, dtdy); with
   // ds/dt, also their derivatives with respect to s and t. Coordinates in [0, 1] span the image.

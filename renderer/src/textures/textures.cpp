@@ -311,6 +311,11 @@ std::atomic<bool> gFastPath{[] {
 }()};
 }  // namespace
 
+const bool gBlendLevels = [] {
+  const char* v = std::getenv("RELIEF_TEXTURE_PATH");
+  return v && std::string(v) == "blend";
+}();
+
 void setImageFastPath(bool enabled) {
   gFastPath.store(enabled);
 }
@@ -380,6 +385,7 @@ ImageLookup ImageLookup::open(const std::string& path, const std::string& where)
   l.height = spec.height;
   l.fileChannels = spec.nchannels;
   l.nchannels = std::min(4, spec.nchannels);
+  l.stochasticLevels = !gBlendLevels;
   return l;
 }
 
@@ -408,6 +414,7 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
     mo.interp = interpMode == TextureOpt::InterpSmartBicubic ? MipSampler::Interp::SmartBicubic
                                                              : MipSampler::Interp::Bilinear;
     mo.maxAniso = kMaxAniso;
+    mo.stochasticLevels = stochasticLevels;
     sampler->lookup(mo, p.x, p.y, dx.x, dx.y, dy.x, dy.y, out, dout_du, dout_dv);
   } else {
     TextureOpt opt;

@@ -102,6 +102,11 @@ struct ImageLookup {
   // Heights: the fast path stores each level's slopes, so minified lookups return smooth
   // derivatives (MipSampler::addSlopes) instead of the bilinear interpolation's staircase.
   bool slopes = false;
+  // On the fast path, between two MIP levels look up one, chosen with the probability of its
+  // blend weight (MipSampler::Options::stochasticLevels: half the taps, the same value in
+  // expectation over a pixel's samples); false blends both, as the TextureSystem does.
+  // open() sets it false when RELIEF_TEXTURE_PATH=blend.
+  bool stochasticLevels = true;
 
   static ImageLookup open(const std::string& path, const std::string& where);
   // Called once nchannels, firstChannel, wrap and slopes are final: later lookups go through an
@@ -115,7 +120,8 @@ struct ImageLookup {
 };
 
 // Whether image lookups opened from now on may use the in-memory fast path (default: yes;
-// RELIEF_TEXTURE_PATH=oiio in the environment starts with no). Files whose float pyramid
+// RELIEF_TEXTURE_PATH=oiio in the environment starts with no; RELIEF_TEXTURE_PATH=blend keeps
+// the fast path but blends both MIP levels, see ImageLookup::stochasticLevels). Files whose float pyramid
 // would exceed kFastPathMaxBytes always go through the TextureSystem, which pages tiles.
 void setImageFastPath(bool enabled);
 bool imageFastPath();
