@@ -300,11 +300,14 @@ def main():
     cy.transmission_bounces = bounces
     cy.volume_bounces = 0
     cy.transparent_max_bounces = bounces
-    # relief: Gaussian, σ = radius/3, truncated at `radius` px. Cycles' Gaussian of width w
-    # is exp(−2 (6x/w)²), σ = w/12, over [−w/2, w/2]: w = 4·radius gives the same σ.
+    # relief: Gaussian, σ = radius/3, truncated to a disc of `radius` px. Cycles' Gaussian
+    # "width" w was matched by measurement, not from its formula: at 160x120, 256 spp, against
+    # relief's radius 1.5, the RGB RMSE of `none` was 0.0023 / 0.0017 / 0.0015 / 0.0017 /
+    # 0.0023 / 0.0035 / 0.0100 for w = 1.5 / 1.75 / 2 / 2.25 / 2.5 / 3 / 6 (two relief seeds
+    # differ by 0.0018; Blackman-Harris 1.5, the default, 0.0018): w = radius·4/3.
     if render.get("filter", "gaussian") == "gaussian":
         cy.pixel_filter_type = "GAUSSIAN"
-        cy.filter_width = 4.0 * float(render.get("filter_radius", 1.5))
+        cy.filter_width = float(render.get("filter_radius", 1.5)) * 4.0 / 3.0
     else:
         cy.pixel_filter_type = "BOX"
         cy.filter_width = 1.0
