@@ -24,6 +24,7 @@ import json
 import math
 import os
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -69,11 +70,18 @@ def parse_args():
     return a
 
 
+LAST_CPU_S = [0.0]  # user + system CPU seconds of the last run's process tree
+
+
 def run(cmd, env=None, log=None):
-    """Runs cmd, returns wall seconds; stdout+stderr go to `log`; fails loudly."""
+    """Runs cmd, returns wall seconds (its CPU seconds in LAST_CPU_S); stdout+stderr go to
+    `log`; fails loudly."""
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.monotonic()
     proc = subprocess.run(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     wall = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    LAST_CPU_S[0] = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
     text = proc.stdout.decode(errors="replace")
     if log:
         with open(log, "a") as f:
@@ -198,7 +206,7 @@ def relief_normal_maps(a, work):
         shutil.rmtree(cache, ignore_errors=True)
         env = dict(os.environ, XDG_CACHE_HOME=cache)
         print("baking relief's normal map of object %d (once, untimed)..." % i, flush=True)
-        run([a.relief_bin, "render", path, "-o", os.path.join(work, "object%d.exr" % i),
+        bake_s, _ = run([a.relief_bin, "render", path, "-o", os.path.join(work, "object%d.exr" % i),
              "--search-path", os.path.dirname(a.scene), "--res", "8x8", "--spp", "1",
              "--threads", str(a.threads), "--relief", "normal", "--quiet"], env,
             os.path.join(work, "relief.log"))
@@ -206,6 +214,7 @@ def relief_normal_maps(a, work):
         found = [n for n in os.listdir(folder) if n.startswith("nm-mesh-")]
         if len(found) != 1:
             sys.exit("expected one baked map in %s, found %s" % (folder, found))
+        print("  %.1f s" % bake_s, flush=True)
         shutil.copy2(os.path.join(folder, found[0]), os.path.join(full, found[0]))
         maps[str(i)] = os.path.join(full, found[0])
     return maps
@@ -291,26 +300,31 @@ def main():
         for r in (relief, cycles):
             out = os.path.join(work, "ref-%s-%s.exr" % (r.name, method))
             wall, extra = r.render(method, a.ref_spp, 1, out)
+            extra["cpu_s"] = LAST_CPU_S[0]
             refs[r.name] = out
             runs.append(dict(method=method, renderer=r.name, spp=a.ref_spp, seed=1, repeat=0,
                              wall_s=wall, rmse=0.0, reference=True, **extra))
-            print("  %-6s ref %5d spp %8.2f s" % (r.name, a.ref_spp, wall), flush=True)
+            print("  %-6s ref %5d spp %8.2f s (CPU %6.2f s)" % (r.name, a.ref_spp, wall, LAST_CPU_S[0]),
+                  flush=True)
         ladder = {"relief": [], "cycles": []}
         for spp in a.ladder:
             for r in (relief, cycles):  # interleaved, so drift in the machine hits both
-                walls = []
+                walls, cpus = [], []
                 for rep in range(a.repeats):
                     out = os.path.join(work, "%s-%s-%04d.exr" % (r.name, method, spp))
                     wall, extra = r.render(method, spp, 0, out)
+                    extra["cpu_s"] = LAST_CPU_S[0]
                     walls.append(wall)
+                    cpus.append(LAST_CPU_S[0])
                     e = rmse(out, refs[r.name])
                     runs.append(dict(method=method, renderer=r.name, spp=spp, seed=0, repeat=rep,
                                      wall_s=wall, rmse=e, reference=False, **extra))
                 os.remove(out)
                 os.remove(out[:-4] + ".json") if os.path.exists(out[:-4] + ".json") else None
-                ladder[r.name].append({"spp": spp, "wall_s": statistics.median(walls), "rmse": e,
-                                       **{k: v for k, v in extra.items()}})
-                print("  %-6s %5d spp %8.2f s  RMSE %.5f" % (r.name, spp, ladder[r.name][-1]["wall_s"], e),
+                ladder[r.name].append(dict(extra, spp=spp, wall_s=statistics.median(walls),
+                                           cpu_s=statistics.median(cpus), rmse=e))
+                print("  %-6s %5d spp %8.2f s (CPU %6.2f s)  RMSE %.5f"
+                      % (r.name, spp, ladder[r.name][-1]["wall_s"], ladder[r.name][-1]["cpu_s"], e),
                       flush=True)
 
         # The references against each other, and what they look like.
@@ -336,8 +350,10 @@ def main():
         for n in ladder:
             spp, extra = needed_spp(ladder[n], target)
             t0, c = time_model(ladder[n])
-            eq[n] = {"spp": spp, "wall_s": t0 + c * spp, "extrapolated": extra,
-                     "time_model": {"startup_s": t0, "per_spp_s": c}}
+            u0, uc = time_model([dict(x, wall_s=x["cpu_s"]) for x in ladder[n]])
+            eq[n] = {"spp": spp, "wall_s": t0 + c * spp, "cpu_s": u0 + uc * spp,
+                     "extrapolated": extra, "time_model": {"startup_s": t0, "per_spp_s": c},
+                     "cpu_model": {"startup_s": u0, "per_spp_s": uc}}
         results[method] = {
             "at_spp": at, "target_rmse": target,
             "relief": {"ladder": ladder["relief"], "equal_error": eq["relief"]},
@@ -345,6 +361,8 @@ def main():
             "time_ratio_at_spp": pick["relief"]["wall_s"] / pick["cycles"]["wall_s"],
             "equal_error_time_ratio": eq["relief"]["wall_s"] / eq["cycles"]["wall_s"],
             "equal_error_spp_ratio": eq["relief"]["spp"] / eq["cycles"]["spp"],
+            "cpu_ratio_at_spp": pick["relief"]["cpu_s"] / pick["cycles"]["cpu_s"],
+            "equal_error_cpu_ratio": eq["relief"]["cpu_s"] / eq["cycles"]["cpu_s"],
             "refs_rmse": rmse(rr, cr),
             "refs_mean_relief": mean_rgb(rr),
             "refs_mean_cycles": mean_rgb(cr),
@@ -354,7 +372,7 @@ def main():
     with open(os.path.join(work, "results.json"), "w") as f:
         json.dump({"meta": meta, "methods": results, "runs": runs}, f, indent=1)
     keys = ["method", "renderer", "spp", "seed", "repeat", "reference", "wall_s", "rmse",
-            "render_s", "in_process_wall_s", "sync_s", "triangles"]
+            "cpu_s", "render_s", "in_process_wall_s", "sync_s", "triangles"]
     with open(os.path.join(work, "runs.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         w.writeheader()
@@ -391,14 +409,16 @@ def main():
     lines += table(hdr2, rows2)
     lines.append("")
     hdr3 = ("method", "relief start-up s", "relief s/spp", "cycles start-up s", "cycles s/spp",
-            "target RMSE", "relief spp for it", "cycles spp for it")
+            "target RMSE", "relief spp for it", "cycles spp for it", "CPU-s ratio @N",
+            "eq-err CPU-s ratio")
     rows3 = []
     for m in a.methods:
         r = results[m]
         fr, fc = r["relief"]["equal_error"], r["cycles"]["equal_error"]
         rows3.append((m, "%.2f" % fr["time_model"]["startup_s"], "%.3f" % fr["time_model"]["per_spp_s"],
                       "%.2f" % fc["time_model"]["startup_s"], "%.3f" % fc["time_model"]["per_spp_s"],
-                      "%.4f" % r["target_rmse"], "%.1f" % fr["spp"], "%.1f" % fc["spp"]))
+                      "%.4f" % r["target_rmse"], "%.1f" % fr["spp"], "%.1f" % fc["spp"],
+                      "%.2f" % r["cpu_ratio_at_spp"], "%.2f" % r["equal_error_cpu_ratio"]))
     lines += table(hdr3, rows3)
     text = "\n".join(lines)
     print("\n" + text)
