@@ -21,8 +21,8 @@
 //     returns 0. It multiplies f (eval and sample weight, not the pdf), so it is the visibility
 //     of the height field folded into the BSDF; the host's shadow rays still test the real
 //     geometry.
-// The shading lookup is filtered over the hit's footprint, the marches' lookups over its
-// width (marchFootprint).
+// The shading lookup is filtered over the hit's footprint, the marches' lookups over a round
+// footprint of the same area (marchFootprint).
 //
 // Cannot do: silhouettes stay the base surface's (the shell has no outline: a bumpy sphere's
 // rim is smooth), the relief casts no shadow on other objects and receives none of its own
@@ -180,8 +180,7 @@ class PomMaterial final : public Material {
     if (!heightshading::uvOffset(sp, (sp.wo - sp.n * cosView) / cosClamped, &perHeight))
       return false;
     const float lengthUv = glm::length(perHeight) * (shell.hi - shell.lo);
-    const float footprint = std::max({shell.pixelSize,
-                                      height_->featureSize(), 1e-6f});
+    const float footprint = std::max({shell.pixelSize, height_->featureSize(), 1e-6f});
     const float wanted = std::ceil(lengthUv / footprint);
     const int steps = int(std::clamp(std::isfinite(wanted) ? wanted : float(maxSteps_),
                                      float(minSteps_), float(maxSteps_)));

@@ -82,7 +82,8 @@ TEST_F(RegressSensitivity, AlbedoChangedByThreePercentFails) {
   EXPECT_FALSE(changed.find("mean")->passed && changed.find("tiles")->passed)
       << "the aggregate tests see it: " << changed.find("mean")->summary << "\n"
       << changed.find("tiles")->summary;
-  EXPECT_TRUE(changed.find("pixels")->passed) << "no single pixel does";
+  // (Since next-event estimation samples both of the studio's lights, its pixels are quiet
+  // enough that the per-pixel test sees a 3 % change too; before, only the aggregates did.)
   // The floor (diffuse) of the flagship scene, 3 % darker.
   const RegressionCase& f = find("flagship-bump");
   EXPECT_FALSE(check(withAlbedo(f, "floor", 0.97), f.seed, reference(f.name)).passed);

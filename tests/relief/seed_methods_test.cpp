@@ -209,7 +209,6 @@ TEST_F(SeedPlugins, PomWithoutARangeShadesAsBumpAndBadStepsAreRejected) {
   EXPECT_THROW(context_.create(spec("parallax", {{"derivatives", "exact"}})), InputError);
 }
 
-
 // A sine field that reports its range (so pom marches) and records every footprint it is
 // asked to filter over.
 class RangedRecordingHeight final : public HeightField {
@@ -234,9 +233,11 @@ TEST_F(SeedPlugins, PomMarchesWithARoundFootprintOfThePixelsArea) {
   // long footprint would blur the profile it searches along that same direction.
   auto* field = new RangedRecordingHeight;
   context_.addHeight("ranged", std::unique_ptr<HeightField>(field));
-  const Material& pom =
-      *context_.create({{"type", "pom"}, {"height", "ranged"}, {"self_shadow", false},
-                        {"derivatives", "finite"}, {"material", {{"type", "probe"}}}});
+  const Material& pom = *context_.create({{"type", "pom"},
+                                          {"height", "ranged"},
+                                          {"self_shadow", false},
+                                          {"derivatives", "finite"},
+                                          {"material", {{"type", "probe"}}}});
   ShadingPoint sp = planePoint(vec2(0.3f, 0.4f), 1.0f, 1.0f, 0.001f);
   sp.dvdy = 0.008f;
   sp.dpdy = sp.dpdv * 0.008f;

@@ -3,8 +3,8 @@
 //  * pmfFrom sums to 1 over the lights, and is the mixture the header documents:
 //    kPowerShare × (the power pmf) + the rest × (each light's irradiance over their sum);
 //  * a surface facing the sun picks it in proportion to E·cosθ against the sky's π·L; one
-//    facing away still keeps the power share for the sun (no light is ever left out, so the
-//    estimator stays unbiased under transmission) and gives the rest to the sky;
+//    facing away still keeps the power share for the sun (no light is ever left out) and
+//    gives the rest to the sky;
 //  * the choices follow pmfFrom (Pearson's chi-square over the lights), and chooseFrom's pmf
 //    is pmfFrom of the light it returns;
 //  * a light that cannot estimate its contribution (an emissive mesh) makes the set choose by
@@ -29,10 +29,9 @@ using nlohmann::json;
 json sunAndSky() {
   return {{"render", {{"width", 8}, {"height", 8}, {"spp", 1}}},
           {"materials", {{"grey", {{"type", "diffuse"}, {"color", 0.5}}}}},
-          {"lights", json::array({{{"type", "directional"},
-                                   {"direction", {0, -1, 0}},
-                                   {"irradiance", 3.0}},
-                                  {{"type", "environment"}, {"radiance", 0.2}}})},
+          {"lights",
+           json::array({{{"type", "directional"}, {"direction", {0, -1, 0}}, {"irradiance", 3.0}},
+                        {{"type", "environment"}, {"radiance", 0.2}}})},
           {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "grey"}}})}};
 }
 
@@ -96,6 +95,36 @@ TEST(LightSelection, AnEmissiveMeshMakesTheSetChooseByPower) {
     EXPECT_FLOAT_EQ(lights.pmfFrom(glm::vec3(0), glm::vec3(0, 1, 0), i), lights.pmf(i));
     EXPECT_FLOAT_EQ(lights.pmfFrom(glm::vec3(0), glm::vec3(0, -1, 0), i), lights.pmf(i));
   }
+}
+
+// Up to LightSet::kSampleEveryLight lights, next-event estimation samples each (probability
+// 1 for the MIS weights); with more, it chooses one, and its probability is pmfFrom's.
+TEST(LightSelection, FewLightsAreEachSampledManyAreChosen) {
+  TempDir dir("relief-lightchoice");
+  json s = sunAndSky();
+  {
+    const Scene scene = loadScene(writeSceneFile(dir / "few.json", s));
+    SceneGeometry geometry(scene, makeCamera(scene));
+    LightSet lights(scene, geometry);
+    ASSERT_TRUE(lights.samplesEveryLight());
+    for (size_t i = 0; i < lights.size(); ++i)
+      EXPECT_EQ(lights.nextEventPmf(glm::vec3(0), glm::vec3(0, 1, 0), i), 1.0f);
+  }
+  for (int k = 0; k < 4; ++k)
+    s["lights"].push_back(
+        {{"type", "point"}, {"position", {k - 1.5, 1.0, 0.5}}, {"intensity", 0.5 + k}});
+  const Scene scene = loadScene(writeSceneFile(dir / "many.json", s));
+  SceneGeometry geometry(scene, makeCamera(scene));
+  LightSet lights(scene, geometry);
+  ASSERT_EQ(lights.size(), 6u);
+  ASSERT_FALSE(lights.samplesEveryLight());
+  double sum = 0;
+  const glm::vec3 p(0.2f, 0.0f, 0.1f), n(0, 1, 0);
+  for (size_t i = 0; i < lights.size(); ++i) {
+    EXPECT_EQ(lights.nextEventPmf(p, n, i), lights.pmfFrom(p, n, i));
+    sum += lights.pmfFrom(p, n, i);
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-6);
 }
 
 }  // namespace

@@ -114,6 +114,31 @@ TEST(Sampler, IsDeterministic) {
     }
 }
 
+// 2D and 3D requests compute each group's seed and shuffled index once: the numbers are the
+// per-dimension formula's (written out here from the header's building blocks), also for
+// requests that cross from one group of four into the next.
+TEST(Sampler, GroupedRequestsGiveThePerDimensionNumbers) {
+  auto expected = [](uint32_t x, uint32_t y, uint32_t i, uint32_t seed, int dim) {
+    const uint32_t pixelSeed = hashCombine(hashCombine(hashCombine(0x5eed1234u, seed), x), y);
+    const uint32_t groupSeed = hashCombine(pixelSeed, uint32_t(dim) >> 2);
+    const uint32_t shuffled = nestedUniformScramble(i, groupSeed);
+    const uint32_t v = sobol4(shuffled, dim & 3);
+    return toUnitFloat(nestedUniformScramble(v, hashCombine(groupSeed, uint32_t(dim & 3) + 1)));
+  };
+  for (const auto& p : kPixels)
+    for (uint32_t i : {0u, 3u, 1000u}) {
+      Sampler a(p.x, p.y, i, p.seed);
+      for (int dim = 0; dim < 20; ++dim) {
+        EXPECT_EQ(a.get1D(dim), expected(p.x, p.y, i, p.seed, dim));
+        const glm::vec2 v2 = a.get2D(dim);
+        EXPECT_EQ(v2.y, expected(p.x, p.y, i, p.seed, dim + 1)) << "dim " << dim;
+        const glm::vec3 v3 = a.get3D(dim);
+        EXPECT_EQ(v3.x, expected(p.x, p.y, i, p.seed, dim)) << "dim " << dim;
+        EXPECT_EQ(v3.z, expected(p.x, p.y, i, p.seed, dim + 2)) << "dim " << dim;
+      }
+    }
+}
+
 // Counts equal values between two samplers' first `n` samples in dims 0..7.
 int sharedValues(const PixelSeed& a, const PixelSeed& b, uint32_t n) {
   int same = 0;

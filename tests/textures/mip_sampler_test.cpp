@@ -160,7 +160,7 @@ TEST(MipSampler, MinifiedLookupsAgreeWithTheTextureSystemWithinFiltering) {
     const int n = 4000;
     for (int i = 0; i < n; ++i) {
       const vec2 uv = rng.next2();
-      const float texels = std::exp2(1.0f + 5.0f * rng.nextFloat());  // 2..64 texels wide
+      const float texels = std::exp2(1.0f + 5.0f * rng.nextFloat());          // 2..64 texels wide
       const float aspect = 1.0f + 11.0f * rng.nextFloat() * rng.nextFloat();  // past the cap
       const float angle = 2.0f * kPi * rng.nextFloat();
       const vec2 major = texels * aspect / 256.0f * vec2(std::cos(angle), std::sin(angle));
@@ -189,7 +189,8 @@ TEST(MipSampler, IntegerFilesKeepTheirPrecision) {
   for (float& v : data) v = rng.nextFloat();
   for (const auto& [type, storage, bytes] :
        {std::tuple{OIIO::TypeDesc(OIIO::TypeDesc::UINT8), MipSampler::Storage::UInt8, size_t(1)},
-        std::tuple{OIIO::TypeDesc(OIIO::TypeDesc::UINT16), MipSampler::Storage::UInt16, size_t(2)}}) {
+        std::tuple{OIIO::TypeDesc(OIIO::TypeDesc::UINT16), MipSampler::Storage::UInt16,
+                   size_t(2)}}) {
     const std::string path = scratchPath(std::string("integer") + type.c_str() + ".tif");
     writeImage(path, w, h, channels, data, type);
     const Pair p = openBoth(path, channels, kPeriodic, kBilinear);

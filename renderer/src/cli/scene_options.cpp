@@ -103,8 +103,8 @@ nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStat
     // Memory per displaced triangle at peak: the meshes, Embree's BVH and dicing's tables
     // (textures apart), over the triangles dicing made.
     if (dicing.trianglesAfter > 0)
-      j["bytes_per_triangle"] =
-          double(memory.geometry + memory.embree + memory.dicingPeak) / double(dicing.trianglesAfter);
+      j["bytes_per_triangle"] = double(memory.geometry + memory.embree + memory.dicingPeak) /
+                                double(dicing.trianglesAfter);
   }
   return j;
 }

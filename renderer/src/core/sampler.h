@@ -92,8 +92,7 @@ class Sampler {
       }
       const int inGroup = d & 3;
       const uint32_t x = sobol4(shuffled, inGroup);
-      out[k] =
-          toUnitFloat(nestedUniformScramble(x, hashCombine(groupSeed, uint32_t(inGroup) + 1)));
+      out[k] = toUnitFloat(nestedUniformScramble(x, hashCombine(groupSeed, uint32_t(inGroup) + 1)));
     }
   }
 
@@ -113,7 +112,12 @@ inline constexpr int roulette(int bounce) {
 }
 inline constexpr int light(int bounce) {
   return 8 + 8 * bounce;
-}  // 3D: which light + point
+}  // 3D: which light + point (the point of light 0 when every light is sampled)
+// 2D: the point on light i ≥ 1 (i ≤ 4) when next-event estimation samples every light; far
+// above the bounces' dimensions, so that adding lights does not move any other dimension.
+inline constexpr int extraLight(int bounce, int i) {
+  return 65536 + 8 * bounce + 2 * (i - 1);
+}
 }  // namespace dims
 
 }  // namespace relief

@@ -287,8 +287,8 @@ class EnvironmentLight final : public Light {
       const glm::vec2 v((u.x - kUniformShare) / (1 - kUniformShare), u.y);
       const float r = std::sqrt(v.x), phi = 2 * kPi * v.y;
       const Frame f = Frame::fromNormal(n);
-      s->wi = f.toWorld(glm::vec3(r * std::cos(phi), r * std::sin(phi),
-                                  std::sqrt(std::max(0.0f, 1 - v.x))));
+      s->wi = f.toWorld(
+          glm::vec3(r * std::cos(phi), r * std::sin(phi), std::sqrt(std::max(0.0f, 1 - v.x))));
       s->dist = kInf;
       s->delta = false;
       s->L = scale_;
@@ -405,6 +405,17 @@ bool LightSet::contributions(const glm::vec3& p, const glm::vec3& n, float* w) c
   return true;
 }
 
+const Light* LightSet::choose(float u, float* pmf, size_t* index) const {
+  if (lights_.empty()) return nullptr;
+  const size_t i = select_.sampleDiscrete(u, pmf);
+  if (index) *index = i;
+  return lights_[i].get();
+}
+
+float LightSet::mixture(size_t i, const float* w) const {
+  return kPowerShare * select_.discretePmf(i) + (1 - kPowerShare) * w[i];
+}
+
 const Light* LightSet::chooseFrom(const glm::vec3& p, const glm::vec3& n, float u, float* pmf,
                                   size_t* index) const {
   float w[kMaxChosenByContribution];
@@ -412,14 +423,17 @@ const Light* LightSet::chooseFrom(const glm::vec3& p, const glm::vec3& n, float 
   // One cdf over the mixture, so that each light takes one interval of u (stratified by the
   // sampler as a whole, where two intervals per light would not be).
   size_t i = 0;
-  float q = kPowerShare * select_.discretePmf(0) + (1 - kPowerShare) * w[0], cdf = q;
+  float q = mixture(0, w), cdf = q;
   while (i + 1 < lights_.size() && !(u < cdf)) {
     ++i;
-    q = kPowerShare * select_.discretePmf(i) + (1 - kPowerShare) * w[i];
+    q = mixture(i, w);
     cdf += q;
   }
   // Round-off at the top of the cdf: never a light of probability 0.
-  while (!(q > 0) && i > 0) q = kPowerShare * select_.discretePmf(--i) + (1 - kPowerShare) * w[i];
+  while (!(q > 0) && i > 0) {
+    --i;
+    q = mixture(i, w);
+  }
   if (index) *index = i;
   *pmf = q;
   return lights_[i].get();
@@ -428,14 +442,7 @@ const Light* LightSet::chooseFrom(const glm::vec3& p, const glm::vec3& n, float 
 float LightSet::pmfFrom(const glm::vec3& p, const glm::vec3& n, size_t index) const {
   float w[kMaxChosenByContribution];
   if (!contributions(p, n, w)) return select_.discretePmf(index);
-  return kPowerShare * select_.discretePmf(index) + (1 - kPowerShare) * w[index];
-}
-
-const Light* LightSet::choose(float u, float* pmf, size_t* index) const {
-  if (lights_.empty()) return nullptr;
-  const size_t i = select_.sampleDiscrete(u, pmf);
-  if (index) *index = i;
-  return lights_[i].get();
+  return mixture(index, w);
 }
 
 }  // namespace relief

@@ -44,7 +44,9 @@ class Light {
   // Roughly the irradiance (luminance) the light gives at p on a surface facing n (zero n: no
   // surface, facing the light), occlusion ignored: for choosing lights by what they
   // contribute at a point. Negative when the light cannot tell (emissive meshes).
-  virtual float irradianceFrom(const glm::vec3& p, const glm::vec3& n) const { return -1.0f; }
+  virtual float irradianceFrom(const glm::vec3& /*p*/, const glm::vec3& /*n*/) const {
+    return -1.0f;
+  }
   virtual bool isDelta() const { return false; }
   virtual bool isEnvironment() const { return false; }
   // Radiance of a ray escaping along d (environment only).
@@ -64,15 +66,28 @@ class LightSet {
   const Light* choose(float u, float* pmf, size_t* index = nullptr) const;
   float pmf(size_t index) const { return select_.discretePmf(index); }
   // Picks a light by what it contributes at p on a surface facing n (Light::irradianceFrom),
-  // with kPowerShare of the choices by power so that no light is ever left out (a light
-  // behind the surface still reaches it through transmission); by power alone when a light
-  // cannot estimate its contribution or there are more than kMaxChosenByContribution.
+  // with kPowerShare of the choices by power so that no light is ever left out (the estimates
+  // can be 0 where a light still gives some: a sphere light whose centre is below the horizon
+  // but part of it above, shading normals tilted past the geometric one); by power alone when
+  // a light cannot estimate its contribution or there are more than kMaxChosenByContribution.
+  // Surfaces that transmit pass n = 0: every light counts as facing them.
   // pmfFrom is the probability chooseFrom gives `index` at the same p and n.
   static constexpr float kPowerShare = 0.1f;
   static constexpr size_t kMaxChosenByContribution = 8;
   const Light* chooseFrom(const glm::vec3& p, const glm::vec3& n, float u, float* pmf,
                           size_t* index = nullptr) const;
   float pmfFrom(const glm::vec3& p, const glm::vec3& n, size_t index) const;
+  // With at most kSampleEveryLight lights, next-event estimation samples each of them at every
+  // vertex (one shadow ray per light) instead of choosing one: a sunlit surface under a sky
+  // then has no noise from the choice (which at 1 spp is most of its noise). Cycles' direct
+  // light has none there either.
+  static constexpr size_t kSampleEveryLight = 4;
+  bool samplesEveryLight() const { return lights_.size() <= kSampleEveryLight; }
+  // The probability that next-event estimation at p, facing n, samples light `index`: 1 when
+  // every light is sampled, else pmfFrom. For the MIS weights of BSDF-sampled hits.
+  float nextEventPmf(const glm::vec3& p, const glm::vec3& n, size_t index) const {
+    return samplesEveryLight() ? 1.0f : pmfFrom(p, n, index);
+  }
   const Light* environment() const { return environment_; }
   int environmentIndex() const { return environmentIndex_; }
   Color escaped(const glm::vec3& d) const {
@@ -82,6 +97,8 @@ class LightSet {
  private:
   // Each light's irradiance at p over their sum, into w; false when choosing by power.
   bool contributions(const glm::vec3& p, const glm::vec3& n, float* w) const;
+  // Light i's probability in the mixture of power and contributions w.
+  float mixture(size_t i, const float* w) const;
 
   std::vector<std::unique_ptr<Light>> lights_;
   Distribution1D select_;

@@ -1,6 +1,7 @@
-// Unidirectional path tracing (pbrt-v3's PathIntegrator): next-event estimation to one
-// light chosen by its estimated contribution at the point (LightSet::chooseFrom), BSDF
-// sampling, both combined with the power heuristic; Russian roulette from the fourth bounce on.
+// Unidirectional path tracing (pbrt-v3's PathIntegrator): next-event estimation to every
+// light when there are at most LightSet::kSampleEveryLight, else to one chosen by its
+// estimated contribution at the point (LightSet::chooseFrom); BSDF sampling; both combined
+// with the power heuristic; Russian roulette from the fourth bounce on.
 #include "render/integrator.h"
 
 namespace relief {
@@ -29,7 +30,8 @@ class PathIntegrator final : public Integrator {
           float w = 1;
           if (!specularBounce && ctx_.lights.environment()) {
             const float lightPdf =
-                ctx_.lights.pmfFrom(prevP, prevChoiceN, size_t(ctx_.lights.environmentIndex())) *
+                ctx_.lights.nextEventPmf(prevP, prevChoiceN,
+                                         size_t(ctx_.lights.environmentIndex())) *
                 ctx_.lights.environment()->pdfFrom(prevP, prevN, ray.d, 0, glm::vec3(0));
             w = powerHeuristic(prevPdf, lightPdf);
           }
@@ -43,8 +45,9 @@ class PathIntegrator final : public Integrator {
         float w = 1;
         if (!specularBounce && s.record->light >= 0) {
           const Light& light = ctx_.lights.light(size_t(s.record->light));
-          const float lightPdf = ctx_.lights.pmfFrom(prevP, prevChoiceN, size_t(s.record->light)) *
-                                 light.pdfFrom(prevP, prevN, ray.d, s.hit.t, s.sp.ng);
+          const float lightPdf =
+              ctx_.lights.nextEventPmf(prevP, prevChoiceN, size_t(s.record->light)) *
+              light.pdfFrom(prevP, prevN, ray.d, s.hit.t, s.sp.ng);
           w = powerHeuristic(prevPdf, lightPdf);
         }
         out.L += beta * Le * w;
@@ -57,20 +60,28 @@ class PathIntegrator final : public Integrator {
       // Lights are chosen by what they give this side; surfaces that transmit see both.
       const glm::vec3 choiceN = (flags & kTransmission) ? glm::vec3(0.0f) : litSide;
 
-      // Next-event estimation.
+      // Next-event estimation: every light when there are few, else one chosen.
       if (flags & (kDiffuse | kGlossy)) {
-        const glm::vec3 ul = sampler.get3D(dims::light(depth));
-        float pmf;
-        const Light* light = ctx_.lights.chooseFrom(s.sp.p, choiceN, ul.x, &pmf);
-        LightSample ls;
-        if (light && light->sampleFrom(s.sp.p, litSide, glm::vec2(ul.y, ul.z), &ls) &&
-            ls.pdf > 0 && !isBlack(ls.L)) {
+        auto direct = [&](const Light* light, float pmf, const glm::vec2& u) {
+          LightSample ls;
+          if (!light || !light->sampleFrom(s.sp.p, litSide, u, &ls) || !(ls.pdf > 0) ||
+              isBlack(ls.L))
+            return;
           const Color f = s.bsdf->eval(wo, ls.wi);
-          if (!isBlack(f) && visible(s, ls.wi, ls.dist, counts)) {
-            const float lightPdf = pmf * ls.pdf;
-            const float w = ls.delta ? 1.0f : powerHeuristic(lightPdf, s.bsdf->pdf(wo, ls.wi));
-            out.L += beta * f * ls.L * (w / lightPdf);
-          }
+          if (isBlack(f) || !visible(s, ls.wi, ls.dist, counts)) return;
+          const float lightPdf = pmf * ls.pdf;
+          const float w = ls.delta ? 1.0f : powerHeuristic(lightPdf, s.bsdf->pdf(wo, ls.wi));
+          out.L += beta * f * ls.L * (w / lightPdf);
+        };
+        const glm::vec3 ul = sampler.get3D(dims::light(depth));
+        if (ctx_.lights.samplesEveryLight()) {
+          for (size_t i = 0; i < ctx_.lights.size(); ++i)
+            direct(&ctx_.lights.light(i), 1.0f,
+                   i == 0 ? glm::vec2(ul.y, ul.z) : sampler.get2D(dims::extraLight(depth, int(i))));
+        } else {
+          float pmf;
+          const Light* light = ctx_.lights.chooseFrom(s.sp.p, choiceN, ul.x, &pmf);
+          direct(light, pmf, glm::vec2(ul.y, ul.z));
         }
       }
 

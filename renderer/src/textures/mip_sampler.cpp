@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <string>
 #include <type_traits>
 
 namespace relief {
@@ -70,7 +71,14 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
     if (spec.width == 1 && spec.height == 1) break;
   }
   if (levels.empty()) return nullptr;
-  return std::make_shared<MipSampler>(std::move(levels), channels, storage);
+  auto sampler = std::make_shared<MipSampler>(std::move(levels), channels, storage);
+  // The stochastic level choice's salt: the file and channels, so that two textures of one
+  // size looked up with one footprint choose independently (and the same in every run).
+  uint32_t salt = 2166136261u;
+  for (const char c : path + "|" + std::to_string(firstChannel))
+    salt = (salt ^ uint8_t(c)) * 16777619u;
+  sampler->setSalt(salt);
+  return sampler;
 }
 
 namespace {
@@ -112,16 +120,16 @@ namespace {
   dw[3] = 0.5f * f2;
 }
 
-// A number in [0, 1) from the lookup's footprint: deterministic (the same lookup, the same
-// choice, whatever the thread) and uncorrelated between pixels and between a pixel's samples
-// (their ray differentials differ), but the same for lookups that share a footprint — the
-// steps of one parallax-occlusion march, a finite difference's taps — so that those see one
-// level's consistent profile rather than a random level per step, which would bias searches.
-float levelChoice(float dsdx, float dtdx, float dsdy, float dtdy) {
+// A number in [0, 1) from the lookup's footprint and the sampler's salt: deterministic (the
+// same lookup, the same choice, whatever the thread or run) and uncorrelated between pixels,
+// between a pixel's samples (their ray differentials differ) and between textures (the
+// salt), but the same for the taps of one finite difference, which share a footprint: they
+// then differentiate one level, not the difference of two.
+float levelChoice(float dsdx, float dtdx, float dsdy, float dtdy, uint32_t salt) {
   uint32_t bits[4];
   const float f[4] = {dsdx, dtdx, dsdy, dtdy};
   std::memcpy(bits, f, sizeof bits);
-  uint32_t h = 0x5bd1e995u;
+  uint32_t h = 0x5bd1e995u ^ salt;
   for (uint32_t b : bits) {
     h ^= b + 0x9e3779b9u + (h << 6) + (h >> 2);
     h ^= h >> 16;
@@ -295,15 +303,15 @@ void accumulateStored(int channels, const MipSampler::Level& level, MipSampler::
 
 }  // namespace
 
-void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x,
-                            float y, float weight, float* out, float* dx, float* dy) const {
+void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x, float y,
+                            float weight, float* out, float* dx, float* dy) const {
   switch (storage_) {
     case Storage::UInt8:
-      return accumulateStored<uint8_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out,
-                                       dx, dy);
+      return accumulateStored<uint8_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out, dx,
+                                       dy);
     case Storage::UInt16:
-      return accumulateStored<uint16_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out,
-                                        dx, dy);
+      return accumulateStored<uint16_t>(channels_, level, opt.wrap, bicubic, x, y, weight, out, dx,
+                                        dy);
     case Storage::Float:
       return accumulateStored<float>(channels_, level, opt.wrap, bicubic, x, y, weight, out, dx,
                                      dy);
@@ -379,7 +387,8 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
   int lv[2] = {count - 1, count - 1};
   float lw[2] = {1.0f, 0.0f};
   for (int m = 0; m < count; ++m) {
-    const float texels = minor * float(std::min(levels_[size_t(m)].width, levels_[size_t(m)].height));
+    const float texels =
+        minor * float(std::min(levels_[size_t(m)].width, levels_[size_t(m)].height));
     if (texels <= 1.0f) {
       if (m == 0) {
         lv[0] = lv[1] = 0;
@@ -422,14 +431,17 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
   if (n > 1) {
     float ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
     const float elen = std::sqrt(ex * ex + ey * ey);
-    if (elen > 0) ex /= elen, ey /= elen; else ex = 1, ey = 0;
+    if (elen > 0)
+      ex /= elen, ey /= elen;
+    else
+      ex = 1, ey = 0;
     stepS = ex * reach;
     stepT = ey * reach;
   }
 
   if (opt.stochasticLevels && lw[0] > 0.0f && lw[1] > 0.0f) {
     // One of the two levels, with the probability of its weight (the filter's expectation).
-    if (levelChoice(dsdx, dtdx, dsdy, dtdy) < lw[1]) {
+    if (levelChoice(dsdx, dtdx, dsdy, dtdy, salt_) < lw[1]) {
       lw[0] = 0.0f, lw[1] = 1.0f;
     } else {
       lw[0] = 1.0f, lw[1] = 0.0f;

@@ -43,7 +43,7 @@ class MipSampler {
     std::vector<uint16_t> texels16;
     std::vector<uint8_t> texels8;
     float value(size_t i) const {  // as a float in [0, 1] for integer storage
-      return !texels.empty() ? texels[i]
+      return !texels.empty()     ? texels[i]
              : !texels16.empty() ? float(texels16[i]) * (1.0f / 65535.0f)
                                  : float(texels8[i]) * (1.0f / 255.0f);
     }
@@ -82,6 +82,10 @@ class MipSampler {
   void lookup(const Options& opt, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy,
               float* out, float* ds = nullptr, float* dt = nullptr) const;
 
+  // Decorrelates this sampler's stochastic level choices from other samplers' (fromTextureSystem
+  // sets it from the file name and channels).
+  void setSalt(uint32_t salt) { salt_ = salt; }
+
   int channels() const { return channels_; }
   Storage storage() const { return storage_; }
   int levels() const { return int(levels_.size()); }
@@ -95,12 +99,13 @@ class MipSampler {
                   float weight, float* out, float* dx, float* dy) const;
   // One channel with slopes, bilinear: adds weight × the value to out and weight × the
   // interpolated slopes (∂/∂s, ∂/∂t) to ds, dt, in one pass over the four texels.
-  void accumulateWithSlopes(const Level& level, const Options& opt, float x, float y,
-                            float weight, float* out, float* ds, float* dt) const;
+  void accumulateWithSlopes(const Level& level, const Options& opt, float x, float y, float weight,
+                            float* out, float* ds, float* dt) const;
 
   std::vector<Level> levels_;
   int channels_;
   Storage storage_;
+  uint32_t salt_ = 0;
 };
 
 }  // namespace relief

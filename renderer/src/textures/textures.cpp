@@ -309,12 +309,11 @@ std::atomic<bool> gFastPath{[] {
   const char* v = std::getenv("RELIEF_TEXTURE_PATH");
   return !(v && std::string(v) == "oiio");
 }()};
-}  // namespace
-
 const bool gBlendLevels = [] {
   const char* v = std::getenv("RELIEF_TEXTURE_PATH");
   return v && std::string(v) == "blend";
 }();
+}  // namespace
 
 void setImageFastPath(bool enabled) {
   gFastPath.store(enabled);
@@ -423,9 +422,9 @@ void ImageLookup::lookup(const vec2& uv, const vec2& duvdx, const vec2& duvdy, f
     opt.interpmode = static_cast<TextureOpt::InterpMode>(interpMode);
     opt.fill = 0.0f;
     opt.anisotropic = kMaxAniso;
-    textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle),
-                             texturePerThread(), opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels,
-                             out, dout_du, dout_dv);
+    textureSystem()->texture(static_cast<TextureSystem::TextureHandle*>(handle), texturePerThread(),
+                             opt, p.x, p.y, dx.x, dx.y, dy.x, dy.y, nchannels, out, dout_du,
+                             dout_dv);
   }
   // Derivatives come with respect to (s, t) = uv · uvScale.
   if (dout_du)

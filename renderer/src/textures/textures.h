@@ -82,7 +82,8 @@ struct FastPathSlot {
 };
 
 // One filtered lookup path into an image: the in-memory fast path, else the process-wide
-// TextureSystem (OpenImageIO types are kept out of this header). `open` resolves the texture handle once and throws InputError
+// TextureSystem (OpenImageIO types are kept out of this header). `open` resolves the texture handle
+// once and throws InputError
 // ("<where>: cannot read texture '<path>': <reason>") when the file is missing/unreadable.
 struct ImageLookup {
   std::string path;        // the file as the user named it (resolved)
@@ -91,9 +92,9 @@ struct ImageLookup {
   int fileChannels = 0;  // channels in the file
   int nchannels = 0;     // channels fetched per lookup (<= 4)
   int firstChannel = 0;
-  int wrap = 3;        // OIIO::TextureOpt::Wrap (3 = WrapPeriodic)
-  int interpMode = 1;  // OIIO::TextureOpt::InterpMode (1 = bilinear, 3 = smart bicubic)
-  vec2 uvScale{1.0f};  // multiplies uv and its derivatives
+  int wrap = 3;         // OIIO::TextureOpt::Wrap (3 = WrapPeriodic)
+  int interpMode = 1;   // OIIO::TextureOpt::InterpMode (1 = bilinear, 3 = smart bicubic)
+  vec2 uvScale{1.0f};   // multiplies uv and its derivatives
   vec2 uvOffset{0.0f};  // added to uv · uvScale
   std::shared_ptr<TextureFile> file;  // memory accounting: marked read by lookup()
   // The in-memory fast path (textures/mip_sampler.h), shared by the copies of this lookup and
@@ -105,8 +106,8 @@ struct ImageLookup {
   // On the fast path, between two MIP levels look up one, chosen with the probability of its
   // blend weight (MipSampler::Options::stochasticLevels: half the taps, the same value in
   // expectation over a pixel's samples); false blends both, as the TextureSystem does.
-  // open() sets it false when RELIEF_TEXTURE_PATH=blend.
-  bool stochasticLevels = true;
+  // open() sets it, unless RELIEF_TEXTURE_PATH=blend; heights clear it.
+  bool stochasticLevels = false;
 
   static ImageLookup open(const std::string& path, const std::string& where);
   // Called once nchannels, firstChannel, wrap and slopes are final: later lookups go through an
@@ -121,8 +122,8 @@ struct ImageLookup {
 
 // Whether image lookups opened from now on may use the in-memory fast path (default: yes;
 // RELIEF_TEXTURE_PATH=oiio in the environment starts with no; RELIEF_TEXTURE_PATH=blend keeps
-// the fast path but blends both MIP levels, see ImageLookup::stochasticLevels). Files whose float pyramid
-// would exceed kFastPathMaxBytes always go through the TextureSystem, which pages tiles.
+// the fast path but blends both MIP levels, see ImageLookup::stochasticLevels). Files whose float
+// pyramid would exceed kFastPathMaxBytes always go through the TextureSystem, which pages tiles.
 void setImageFastPath(bool enabled);
 bool imageFastPath();
 constexpr size_t kFastPathMaxBytes = size_t(512) << 20;
