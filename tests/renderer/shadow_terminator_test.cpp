@@ -71,5 +71,45 @@ TEST(ShadowTerminator, FlatMeshesAreUntouched) {
   EXPECT_EQ(off.image.pixels, on.image.pixels);
 }
 
+// An area light seen in a smooth sphere's glossy highlight: the fix lifts the shadow ray's
+// origin toward the light, and the ray must still stop short of the sampled point on the
+// light (not at the hit's distance from the lifted origin, which reached through the quad and
+// found the light itself: next-event estimation lost ~90 % of the highlight). Facing the light
+// the fix changes no visibility, so whitted (next-event estimation only) gives the same image
+// mean with and without it, within the renders' noise.
+TEST(ShadowTerminator, AreaLightsAreNotShadowedByThemselves) {
+  json scene = {{"render",
+                 {{"width", 24}, {"height", 24}, {"spp", 64}, {"integrator", "whitted"}}},
+                {"camera", {{"position", {0, 1.2, 2.6}}, {"look_at", {0, 0.5, 0}}, {"fov", 30}}},
+                {"materials",
+                 {{"ball", {{"type", "conductor"}, {"material", "Au"}, {"roughness", 0.35}}}}},
+                {"lights",
+                 {{{"type", "quad"},
+                   {"corner", {-0.5, 2.6, -0.2}},
+                   {"edge1", {1.0, 0, 0}},
+                   {"edge2", {0, 0, 1.0}},
+                   {"radiance", 10}}}},
+                {"objects",
+                 {{{"type", "sphere"},
+                   {"radius", 0.5},
+                   {"segments", 48},
+                   {"rings", 24},
+                   {"position", {0, 0.5, 0}},
+                   {"material", "ball"}}}}};
+  TempDir dir("relief-terminator");
+  auto mean = [](const Image& img) {
+    double sum = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) sum += channel(img, x, y, "R");
+    return sum / (img.width * img.height);
+  };
+  scene["render"]["shadow_terminator"] = "none";
+  const double off = mean(renderSceneJson(scene, dir).image);
+  scene["render"]["shadow_terminator"] = "hanika";
+  const double on = mean(renderSceneJson(scene, dir).image);
+  ASSERT_GT(off, 0.01);
+  EXPECT_NEAR(on / off, 1.0, 0.02) << "hanika " << on << ", none " << off;
+}
+
 }  // namespace
 }  // namespace relief::test

@@ -61,10 +61,17 @@ bool Integrator::visible(const SurfaceInfo& s, const glm::vec3& wi, float dist,
   if (ctx_.scene.render.shadowTerminator == ShadowTerminatorFix::Hanika && glm::dot(wi, sp.n) > 0)
     p = ctx_.geometry.smoothSurfacePoint(s.hit, sp.p);
   const glm::vec3 o = spawnOrigin(p, sp.ng, wi);
-  // Stop short of area lights' surfaces so the light does not shadow itself.
-  const float tMax =
-      std::isfinite(dist) ? dist * (1 - 1e-4f) : std::numeric_limits<float>::infinity();
-  return !ctx_.accel.occluded(o, wi, 0.0f, tMax);
+  if (!std::isfinite(dist))
+    return !ctx_.accel.occluded(o, wi, 0.0f, std::numeric_limits<float>::infinity());
+  // A light at a finite distance: aim at the sampled point itself and stop short of it (so
+  // the light does not shadow itself). The ray leaves from o, lifted by the terminator fix and
+  // offset, not from the hit: the same direction and length from there would pass beside the
+  // point or reach through the light's surface and find the light itself (glossy highlights
+  // of area lights on smooth meshes lost up to 90 % of their next-event estimate).
+  const glm::vec3 toLight = sp.p + wi * dist - o;
+  const float length = glm::length(toLight);
+  if (!(length > 0.0f)) return true;
+  return !ctx_.accel.occluded(o, toLight / length, 0.0f, length * (1 - 1e-4f));
 }
 
 }  // namespace relief
