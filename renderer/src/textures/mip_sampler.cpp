@@ -10,6 +10,8 @@
 #include <string>
 #include <type_traits>
 
+#include "core/sampler.h"
+
 namespace relief {
 
 MipSampler::MipSampler(std::vector<Level> levels, int channels, Storage storage)
@@ -130,15 +132,8 @@ float levelChoice(float dsdx, float dtdx, float dsdy, float dtdy, uint32_t salt)
   const float f[4] = {dsdx, dtdx, dsdy, dtdy};
   std::memcpy(bits, f, sizeof bits);
   uint32_t h = 0x5bd1e995u ^ salt;
-  for (uint32_t b : bits) {
-    h ^= b + 0x9e3779b9u + (h << 6) + (h >> 2);
-    h ^= h >> 16;
-    h *= 0x7feb352du;
-    h ^= h >> 15;
-    h *= 0x846ca68bu;
-    h ^= h >> 16;
-  }
-  return float(h >> 8) * 0x1p-24f;
+  for (uint32_t b : bits) h = hashCombine(h, b);
+  return toUnitFloat(h);
 }
 
 }  // namespace

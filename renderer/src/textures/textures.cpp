@@ -305,14 +305,14 @@ class ImageTexture final : public Texture {
 // The fast path: one in-memory pyramid per (file, channels), shared process-wide.
 
 namespace {
-std::atomic<bool> gFastPath{[] {
+// RELIEF_TEXTURE_PATH: "oiio" (every lookup through the TextureSystem), "blend" (the fast path,
+// both MIP levels blended) or unset.
+std::string texturePathSetting() {
   const char* v = std::getenv("RELIEF_TEXTURE_PATH");
-  return !(v && std::string(v) == "oiio");
-}()};
-const bool gBlendLevels = [] {
-  const char* v = std::getenv("RELIEF_TEXTURE_PATH");
-  return v && std::string(v) == "blend";
-}();
+  return v ? v : "";
+}
+std::atomic<bool> gFastPath{texturePathSetting() != "oiio"};
+const bool gBlendLevels = texturePathSetting() == "blend";
 }  // namespace
 
 void setImageFastPath(bool enabled) {

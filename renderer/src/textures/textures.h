@@ -82,9 +82,9 @@ struct FastPathSlot {
 };
 
 // One filtered lookup path into an image: the in-memory fast path, else the process-wide
-// TextureSystem (OpenImageIO types are kept out of this header). `open` resolves the texture handle
-// once and throws InputError
-// ("<where>: cannot read texture '<path>': <reason>") when the file is missing/unreadable.
+// TextureSystem (OpenImageIO types are kept out of this header). `open` resolves the texture
+// handle once and throws InputError ("<where>: cannot read texture '<path>': <reason>") when the
+// file is missing/unreadable.
 struct ImageLookup {
   std::string path;        // the file as the user named it (resolved)
   void* handle = nullptr;  // OIIO::TextureSystem::TextureHandle*
