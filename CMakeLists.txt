@@ -13,6 +13,23 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 set(RELIEF_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/materials)
 
+# Checked builds (scripts/sanitize.sh): RELIEF_SANITIZE=address,undefined instruments every
+# target, plugins and tests included, and makes undefined behaviour abort; RELIEF_FUZZ=ON
+# (clang) adds libFuzzer's coverage to everything and builds the targets in tests/fuzz/.
+set(RELIEF_SANITIZE "" CACHE STRING "sanitizers for every target, e.g. address,undefined")
+option(RELIEF_FUZZ "build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(RELIEF_SANITIZE)
+  add_compile_options(-fsanitize=${RELIEF_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${RELIEF_SANITIZE})
+endif()
+if(RELIEF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "RELIEF_FUZZ needs clang (cmake -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(embree 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(OpenImageIO REQUIRED)

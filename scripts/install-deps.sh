@@ -9,6 +9,7 @@ packages=(
   python3-matplotlib python3-numpy fonts-dejavu-core
   chromium
   slurm-wlm munge
+  clang libclang-rt-14-dev llvm
 )
 missing=()
 for p in "${packages[@]}"; do

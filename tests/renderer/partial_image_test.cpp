@@ -339,6 +339,19 @@ TEST(MergeParts, OverlapsAndOtherRendersAreRefusedNamingTheFiles) {
     EXPECT_NE(errorOf([&] { describePart("a.png", header); }).find("a.png: not an EXR"),
               std::string::npos);
   }
+  {
+    // Found by fuzz_merge: a part without colour channels was merged (reading past its pixels).
+    for (const std::string& dropped : {"R", "G", "B"}) {
+      Image header = filmImage({0, 0, kW, kH}, {0, kSpp});
+      header.channels.erase(std::find(header.channels.begin(), header.channels.end(), dropped));
+      const std::string err = errorOf([&] { describePart("grey.exr", header); });
+      EXPECT_NE(err.find("grey.exr: no " + dropped + " channel"), std::string::npos) << err;
+    }
+    Image header = filmImage({0, 0, kW, kH}, {0, kSpp});
+    header.channels.clear();
+    EXPECT_NE(errorOf([&] { describePart("empty.exr", header); }).find("empty.exr: no R channel"),
+              std::string::npos);
+  }
 }
 
 }  // namespace

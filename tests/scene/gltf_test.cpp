@@ -367,12 +367,12 @@ TEST_F(GltfTest, LoadsBinaryGlbWithEmbeddedImages) {
 TEST_F(GltfTest, MissingAndMalformedFilesNameTheFile) {
   EXPECT_NE(errorOf(f.dir / "absent.glb").find("absent.glb: no such file"), std::string::npos);
 
-  writeBytes(f.dir / "garbage.glb", std::string("\x01\x02 this is not glTF \xff\xfe", 24));
+  writeBytes(f.dir / "garbage.glb", std::string("\x01\x02 this is not glTF \xff\xfe", 22));
   std::string error = errorOf(f.dir / "garbage.glb");
   EXPECT_NE(error.find((f.dir / "garbage.glb").string()), std::string::npos) << error;
 
   writeBytes(f.dir / "badmagic.glb",
-             std::string("glTF\x02\x00\x00\x00\xff\xff\xff\x7f garbage", 22));
+             std::string("glTF\x02\x00\x00\x00\xff\xff\xff\x7f garbage", 20));
   error = errorOf(f.dir / "badmagic.glb");
   EXPECT_NE(error.find("badmagic.glb: not a valid glTF binary"), std::string::npos) << error;
 

@@ -77,6 +77,7 @@ struct Terms {
 // that reads back as 0, so it is never taken as exactly 0.
 double halfSpacing(double v) {
   v = std::fabs(v);
+  if (!std::isfinite(v)) return v;  // ilogb would give INT_MIN for a NaN
   if (v < 0x1p-14) return 0x1p-24;
   return std::ldexp(1.0, std::ilogb(v) - 10);
 }

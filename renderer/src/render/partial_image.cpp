@@ -226,6 +226,9 @@ PartInfo describePart(const std::string& file, const Image& header) {
   if (const std::string* p = findMeta(header, kMetaPartial); p && *p == "1")
     throw InputError(file + ": the render was interrupted or the merge incomplete (" +
                      std::string(kMetaPartial) + "); render that part again");
+  for (const char* c : {"R", "G", "B"})
+    if (header.channelIndex(c) < 0)
+      throw InputError(file + ": no " + c + " channel (not an image relief render wrote)");
   PartInfo part;
   part.file = file;
   part.header = header;
