@@ -32,10 +32,20 @@ relief_fuzz_mirror(${PROJECT_SOURCE_DIR}/tests/regression ${fuzz_root}/work/test
 file(GLOB seeds_scene ${PROJECT_SOURCE_DIR}/scenes/*.json ${PROJECT_SOURCE_DIR}/scenes/*/*.json
      ${PROJECT_SOURCE_DIR}/tests/regression/scenes/*.json)
 list(FILTER seeds_scene EXCLUDE REGEX "/studies/")
-file(GLOB seeds_gltf ${PROJECT_SOURCE_DIR}/scenes/*/*.gltf ${PROJECT_SOURCE_DIR}/scenes/*/*/*.gltf)
+file(GLOB seeds_gltf ${PROJECT_SOURCE_DIR}/scenes/*/*.gltf ${PROJECT_SOURCE_DIR}/scenes/*/*/*.gltf
+     ${CMAKE_CURRENT_SOURCE_DIR}/seeds/gltf/*)
 file(GLOB seeds_study ${PROJECT_SOURCE_DIR}/scenes/studies/*.json)
 file(GLOB seeds_suite ${PROJECT_SOURCE_DIR}/tests/regression/*.json)
 file(GLOB seeds_merge ${CMAKE_CURRENT_SOURCE_DIR}/seeds/merge/*)
+# Big seeds (a baking model's 750 kB of data URIs) make a target do one run a second.
+foreach(target scene gltf study suite)
+  foreach(seed ${seeds_${target}})
+    file(SIZE ${seed} bytes)
+    if(bytes GREATER 65536)
+      list(REMOVE_ITEM seeds_${target} ${seed})
+    endif()
+  endforeach()
+endforeach()
 
 foreach(target scene gltf study suite merge)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
@@ -46,6 +56,7 @@ foreach(target scene gltf study suite merge)
   add_dependencies(fuzz_${target} ${RELIEF_PLUGINS})
   set_target_properties(fuzz_${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 
+  file(REMOVE_RECURSE ${fuzz_root}/seeds/${target})
   file(MAKE_DIRECTORY ${fuzz_root}/seeds/${target} ${fuzz_root}/corpus/${target}
        ${fuzz_root}/artifacts)
   file(COPY ${seeds_${target}} DESTINATION ${fuzz_root}/seeds/${target})
