@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace relief::cli {
 
@@ -41,12 +42,14 @@ SceneOverrides SceneOptions::overrides() const {
   if (!relief.empty()) o.relief = parseReliefMethod(relief);
   if (dicingOption && dicingOption->count()) o.dicingRate = dicingRate;  // the loader checks > 0
   if (!res.empty()) {
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(res.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+    int64_t w = 0, h = 0;
+    if (!parseIntegerPair(res, "xX", &w, &h))
       throw InputError("--res: expected WxH (e.g. 640x480), got '" + res + "'");
-    o.width = w;
-    o.height = h;
+    // Beyond int the loader's range check would see a wrapped number: refuse here, as given.
+    if (w > INT32_MAX || h > INT32_MAX)
+      throw InputError("--res " + res + " is out of range (1..16384 per side)");
+    o.width = int(w);
+    o.height = int(h);
   }
   o.searchPaths = searchPaths;
   if (threads < 0) throw InputError("--threads must be >= 0");

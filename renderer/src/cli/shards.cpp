@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "render/image_io.h"
 
 extern char** environ;
@@ -174,12 +175,10 @@ std::string Shard::tag() const {
 }
 
 Shard parseShard(const std::string& text, const std::string& flag) {
-  int i = -1, n = 0;
-  char slash = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &i, &slash, &n, &extra) != 3 || slash != '/' || n < 1 ||
-      i < 0 || i >= n)
+  int64_t i = -1, n = 0;
+  if (!parseIntegerPair(text, "/", &i, &n) || n < 1 || n > INT32_MAX || i >= n)
     throw InputError(flag + ": expected I/N with 0 <= I < N (e.g. 0/4), got '" + text + "'");
-  return Shard{i, n, true};
+  return Shard{int(i), int(n), true};
 }
 
 std::vector<int> missingShards(const std::string& dir, int count) {

@@ -1,6 +1,7 @@
 #include "plugins/json_params.h"
 
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace relief {
 
@@ -18,7 +19,7 @@ Color parseColor(const json& v, const std::string& where) {
       throw InputError(where + ": colour is not finite");
     return c;
   }
-  throw InputError(where + ": expected a number or [r, g, b], got " + v.dump());
+  throw InputError(where + ": expected a number or [r, g, b], got " + quoteJson(v));
 }
 
 JsonParams::JsonParams(const json& object, std::string where, ParamContext& context)
@@ -38,7 +39,7 @@ bool JsonParams::has(const char* key) const {
 float JsonParams::getFloat(const char* key, float def) const {
   const json* v = lookup(key);
   if (!v) return def;
-  if (!v->is_number()) fail(std::string("'") + key + "' must be a number, got " + v->dump());
+  if (!v->is_number()) fail(std::string("'") + key + "' must be a number, got " + quoteJson(*v));
   const float x = v->get<float>();
   if (!std::isfinite(x)) fail(std::string("'") + key + "' is not finite");
   return x;
@@ -48,14 +49,16 @@ int JsonParams::getInt(const char* key, int def) const {
   const json* v = lookup(key);
   if (!v) return def;
   if (!v->is_number_integer())
-    fail(std::string("'") + key + "' must be an integer, got " + v->dump());
-  return v->get<int>();
+    fail(std::string("'") + key + "' must be an integer, got " + quoteJson(*v));
+  // In 64 bits first: get<int> would wrap 4294967298 to 2.
+  return int(checkedInteger(*v, INT32_MIN, INT32_MAX, where_ + ": '" + key + "'"));
 }
 
 bool JsonParams::getBool(const char* key, bool def) const {
   const json* v = lookup(key);
   if (!v) return def;
-  if (!v->is_boolean()) fail(std::string("'") + key + "' must be true or false, got " + v->dump());
+  if (!v->is_boolean())
+    fail(std::string("'") + key + "' must be true or false, got " + quoteJson(*v));
   return v->get<bool>();
 }
 
@@ -68,7 +71,7 @@ Color JsonParams::getColor(const char* key, const Color& def) const {
 std::string JsonParams::getString(const char* key, const std::string& def) const {
   const json* v = lookup(key);
   if (!v) return def;
-  if (!v->is_string()) fail(std::string("'") + key + "' must be a string, got " + v->dump());
+  if (!v->is_string()) fail(std::string("'") + key + "' must be a string, got " + quoteJson(*v));
   return v->get<std::string>();
 }
 
@@ -105,6 +108,10 @@ void JsonParams::fail(const std::string& message) const {
 
 void JsonParams::warn(const std::string& message) const {
   warnOnce(where_ + ": " + message);
+}
+
+std::vector<std::string> JsonParams::usedKeys() const {
+  return std::vector<std::string>(used_.begin(), used_.end());
 }
 
 std::vector<std::string> JsonParams::unusedKeys() const {

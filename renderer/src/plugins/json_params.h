@@ -42,6 +42,8 @@ class JsonParams final : public Params {
 
   // Keys present in the object that no getter asked for ("type" excluded).
   std::vector<std::string> unusedKeys() const;
+  // Keys a getter asked for, present or not (the plugin's known keys, for suggestions).
+  std::vector<std::string> usedKeys() const;
   const std::string& where() const { return where_; }
 
  private:

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -50,7 +51,7 @@ double numberIn(const json& j, const std::string& key, double lo, double hi,
                 const std::string& where) {
   const json& v = j.at(key);
   if (!v.is_number() || !std::isfinite(v.get<double>()))
-    throw InputError(where + ": \"" + key + "\" must be a number, got " + v.dump());
+    throw InputError(where + ": \"" + key + "\" must be a number, got " + quoteJson(v));
   const double x = v.get<double>();
   if (x < lo || x > hi) {
     std::ostringstream ss;
@@ -64,12 +65,16 @@ int64_t integerIn(const json& j, const std::string& key, int64_t lo, int64_t hi,
                   const std::string& where) {
   const json& v = j.at(key);
   if (!v.is_number_integer() && !v.is_number_unsigned())
-    throw InputError(where + ": \"" + key + "\" must be an integer, got " + v.dump());
-  const int64_t x = v.get<int64_t>();
-  if (x < lo || x > hi)
+    throw InputError(where + ": \"" + key + "\" must be an integer, got " + quoteJson(v));
+  // Unsigned first: get<int64_t> would turn 2^64 - 1 into -1.
+  const bool inRange = v.is_number_unsigned()
+                           ? v.get<uint64_t>() <= uint64_t(std::max<int64_t>(hi, 0)) &&
+                                 int64_t(v.get<uint64_t>()) >= lo
+                           : v.get<int64_t>() >= lo && v.get<int64_t>() <= hi;
+  if (!inRange)
     throw InputError(where + ": \"" + key + "\" must be in [" + std::to_string(lo) + ", " +
-                     std::to_string(hi) + "], got " + std::to_string(x));
-  return x;
+                     std::to_string(hi) + "], got " + quoteJson(v));
+  return v.get<int64_t>();
 }
 
 std::string stringOf(const json& j, const std::string& key, const std::string& where) {
@@ -88,14 +93,12 @@ struct Settings {
   void read(const json& j, const std::string& where) {
     if (j.contains("res")) {
       const std::string res = stringOf(j, "res", where);
-      int w = 0, h = 0;
-      char x = 0, extra = 0;
-      if (std::sscanf(res.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-          w < 1 || h < 1 || w > 4096 || h > 4096)
+      int64_t w = 0, h = 0;
+      if (!parseIntegerPair(res, "xX", &w, &h) || w < 1 || h < 1 || w > 4096 || h > 4096)
         throw InputError(where + ": \"res\" must be WxH (e.g. 96x96, at most 4096), got \"" + res +
                          "\"");
-      width = w;
-      height = h;
+      width = int(w);
+      height = int(h);
     }
     if (j.contains("spp")) spp = int(integerIn(j, "spp", 2, 1 << 20, where));
     if (j.contains("seed"))

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "relief/mesh_normal_map.h"
 #include "relief/normalmap_from_height.h"
 
@@ -14,7 +15,8 @@ NormalMapSource normalMapSourceOf(const nlohmann::json& relief, const std::strin
   const nlohmann::json& v = relief["normal_map"];
   if (v == "mesh") return NormalMapSource::Mesh;
   if (v == "image-space") return NormalMapSource::ImageSpace;
-  throw InputError(where + ".normal_map: expected \"mesh\" or \"image-space\", got " + v.dump());
+  throw InputError(where + ".normal_map: expected \"mesh\" or \"image-space\", got " +
+                   quoteJson(v));
 }
 
 int normalMapResolution(const HeightField& height, const nlohmann::json& options,
@@ -24,7 +26,7 @@ int normalMapResolution(const HeightField& height, const nlohmann::json& options
     if (!r.is_number() || r.get<double>() != std::floor(r.get<double>()) ||
         !(r.get<double>() >= 2 && r.get<double>() <= 16384))
       throw InputError(where + ": normal_resolution must be an integer in 2..16384, got " +
-                       r.dump());
+                       quoteJson(r));
     return int(r.get<double>());
   }
   // Enough texels for ~4 per smallest feature, as a power of two in [256, 2048].

@@ -3,11 +3,22 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "textures/textures.h"
 
 namespace relief {
 
 using nlohmann::json;
+
+namespace {
+
+// Passes unchanged through every level of the chain it cut (no prefix per level).
+class NestingError : public InputError {
+ public:
+  using InputError::InputError;
+};
+
+}  // namespace
 
 SceneResources::SceneResources(std::string baseDir) : baseDir_(std::move(baseDir)) {}
 SceneResources::~SceneResources() {
@@ -52,7 +63,7 @@ const Texture* SceneResources::constantTexture(const Color& value) {
 
 const Texture* SceneResources::texture(const json& spec, bool srgb, const std::string& where) {
   if (!spec.contains("texture") || !spec["texture"].is_string())
-    throw InputError(where + ": a texture needs {\"texture\": \"file\"}, got " + spec.dump());
+    throw InputError(where + ": a texture needs {\"texture\": \"file\"}, got " + quoteJson(spec));
   TextureFileRecorder recording(&textureFiles_);
   return adopt(
       makeImageTexture(spec, srgb, resolvePath(spec["texture"].get<std::string>()), where));
@@ -79,13 +90,27 @@ const HeightField* SceneResources::height(const json& spec, const std::string& w
 
 const Material* SceneResources::material(const json& spec, const std::string& where) {
   if (spec.is_string()) return namedMaterial(spec.get<std::string>(), where);
+  // Each wrapper level (bump around a base, mix of two, ...) recurses through the plugin: a
+  // limit, so a chain 20,000 deep is an error instead of a stack overflow.
+  if (nesting_ >= kMaxMaterialNesting)
+    throw NestingError(where + ": materials nested more than " +
+                       std::to_string(kMaxMaterialNesting) +
+                       " levels deep (wrappers such as bump, normalmap or mix around a base)");
+  struct Level {
+    int& depth;
+    explicit Level(int& d) : depth(++d) {}
+    ~Level() { --depth; }
+  } level(nesting_);
   if (!spec.is_object() || !spec.contains("type") || !spec["type"].is_string())
-    throw InputError(where + ": a material needs a \"type\" naming its plugin, got " + spec.dump());
+    throw InputError(where + ": a material needs a \"type\" naming its plugin, got " +
+                     quoteJson(spec));
   const std::string type = spec["type"].get<std::string>();
   JsonParams params(spec, where, *this);
   MaterialPtr m;
   try {
     m = PluginRegistry::instance().create(type, params);
+  } catch (const NestingError&) {
+    throw;
   } catch (const InputError& e) {
     // Registry errors do not know the scene; plugin errors (via params.fail) already do.
     const std::string what = e.what();
@@ -93,8 +118,12 @@ const Material* SceneResources::material(const json& spec, const std::string& wh
     throw InputError(where + ": " + what);
   }
   if (!m) throw InputError(where + ": plugin '" + type + "' returned no material");
-  for (const auto& key : params.unusedKeys())
-    warnOnce(where + ": plugin '" + type + "' ignores the key '" + key + "'");
+  for (const auto& key : params.unusedKeys()) {
+    const std::string nearest = nearestKey(key, params.usedKeys());
+    warnOnce(where + ": plugin '" + type + "' ignores the key '" +
+             (key.size() > 80 ? key.substr(0, 80) + "…" : key) + "'" +
+             (nearest.empty() ? "" : " (did you mean '" + nearest + "'?)"));
+  }
   return adopt(std::move(m));
 }
 

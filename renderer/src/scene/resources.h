@@ -15,6 +15,9 @@
 
 namespace relief {
 
+// Wrapper materials deeper than this are refused (each level recurses through its plugin).
+constexpr int kMaxMaterialNesting = 64;
+
 class SceneResources final : public ParamContext {
  public:
   // baseDir resolves relative file names (the scene file's folder).
@@ -40,6 +43,7 @@ class SceneResources final : public ParamContext {
   // Relative names: the scene's folder first, then each search path where the file exists.
   std::string resolvePath(const std::string& file) const;
   void setSearchPaths(std::vector<std::string> paths) { searchPaths_ = std::move(paths); }
+  const std::vector<std::string>& searchPaths() const { return searchPaths_; }
 
   // Memory of the image files the textures and height fields made here have read since the
   // last forgetTextureReads() (normal maps generated from heights included): TextureFile.
@@ -60,6 +64,7 @@ class SceneResources final : public ParamContext {
     bool creating = false;
   };
   std::map<std::string, Named> named_;
+  int nesting_ = 0;  // material() calls in progress (wrappers inside wrappers)
 };
 
 }  // namespace relief

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "relief/relief_methods.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
@@ -74,6 +75,47 @@ std::string defaultScenePath() {
 
 namespace {
 
+constexpr int64_t kMaxSide = 16384, kMaxSpp = 1 << 20, kMaxDepth = 1024;
+constexpr float kMinFilterRadius = 0.5f, kMaxFilterRadius = 16.0f;  // pixels
+
+std::string formatFloat(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", double(v));
+  return buf;
+}
+
+// The keys each object of the format may hold (scenes/README.md); anything else is warned
+// about with the nearest of these as a suggestion.
+const std::vector<std::string> kTopLevelKeys = {"camera",  "render",  "materials", "lights",
+                                                "objects", "$schema", "compare"};
+const std::vector<std::string> kRenderKeys = {"width",
+                                              "height",
+                                              "spp",
+                                              "max_depth",
+                                              "integrator",
+                                              "filter",
+                                              "filter_radius",
+                                              "seed",
+                                              "dicing_rate",
+                                              "hybrid_dicing_rate",
+                                              "dicing_max_depth",
+                                              "dicing_max_triangles",
+                                              "shadow_terminator",
+                                              "relief"};
+const std::vector<std::string> kCameraKeys = {"position", "look_at", "up", "fov"};
+const std::map<std::string, std::vector<std::string>> kLightKeys = {
+    {"point", {"type", "position", "intensity"}},
+    {"directional", {"type", "direction", "irradiance"}},
+    {"sphere", {"type", "center", "radius", "radiance"}},
+    {"quad", {"type", "corner", "edge1", "edge2", "radiance", "two_sided"}},
+    {"environment", {"type", "radiance", "scale", "rotation", "file"}}};
+const std::vector<std::string> kTransformKeys = {"type",     "material", "matrix",
+                                                 "position", "rotation", "scale"};
+const std::map<std::string, std::vector<std::string>> kShapeKeys = {
+    {"plane", {"size", "subdivisions", "uv_scale"}},
+    {"sphere", {"radius", "segments", "rings"}},
+    {"gltf", {"file"}}};
+
 // ---- small JSON readers that name the place in the file --------------------------------
 struct Reader {
   std::string file;
@@ -82,13 +124,13 @@ struct Reader {
     throw InputError(file + ": " + where + ": " + msg);
   }
   float number(const json& j, const std::string& where) const {
-    if (!j.is_number()) fail(where, "expected a number, got " + j.dump());
+    if (!j.is_number()) fail(where, "expected a number, got " + quoteJson(j));
     const float v = j.get<float>();
     if (!std::isfinite(v)) fail(where, "number is not finite");
     return v;
   }
   glm::vec3 vec3(const json& j, const std::string& where) const {
-    if (!j.is_array() || j.size() != 3) fail(where, "expected [x, y, z], got " + j.dump());
+    if (!j.is_array() || j.size() != 3) fail(where, "expected [x, y, z], got " + quoteJson(j));
     return {number(j[0], where), number(j[1], where), number(j[2], where)};
   }
   Color color(const json& j, const std::string& where) const {
@@ -98,16 +140,21 @@ struct Reader {
   float numberOr(const json& obj, const char* key, float def, const std::string& where) const {
     return obj.contains(key) ? number(obj[key], where + "." + key) : def;
   }
-  int intOr(const json& obj, const char* key, int def, const std::string& where) const {
+  // Checked in 64 bits against [lo, hi] before narrowing, so 4294967298 is not 2.
+  int64_t intOr(const json& obj, const char* key, int64_t def, int64_t lo, int64_t hi,
+                const std::string& where) const {
     if (!obj.contains(key)) return def;
-    if (!obj[key].is_number_integer())
-      fail(where + "." + key, "expected an integer, got " + obj[key].dump());
-    return obj[key].get<int>();
+    try {
+      return checkedInteger(obj[key], lo, hi, where + "." + key);
+    } catch (const InputError& e) {
+      throw InputError(file + ": " + e.what());
+    }
   }
   std::string stringOr(const json& obj, const char* key, const std::string& def,
                        const std::string& where) const {
     if (!obj.contains(key)) return def;
-    if (!obj[key].is_string()) fail(where + "." + key, "expected a string, got " + obj[key].dump());
+    if (!obj[key].is_string())
+      fail(where + "." + key, "expected a string, got " + quoteJson(obj[key]));
     return obj[key].get<std::string>();
   }
   // "position", "rotation" (degrees about X, then Y, then Z), "scale" (number or [x,y,z]),
@@ -142,44 +189,7 @@ json parseJsonFile(const std::string& path) {
   if (!in) throw InputError(path + ": cannot open scene file");
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = ss.str();
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    // Turn the byte offset into a line and column a person can go to.
-    size_t line = 1, col = 1;
-    for (size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    std::string what = e.what();
-    const auto pos = what.find("syntax error");
-    throw InputError(path + ":" + std::to_string(line) + ":" + std::to_string(col) +
-                     ": invalid JSON: " + (pos == std::string::npos ? what : what.substr(pos)));
-  } catch (const json::exception& e) {
-    // e.g. a number too large for a double (1e999): nlohmann gives no position, so find the
-    // quoted token and show its line.
-    std::string what = e.what();
-    const auto q1 = what.find('\''), q2 = what.rfind('\'');
-    if (q1 != std::string::npos && q2 > q1) {
-      const std::string token = what.substr(q1 + 1, q2 - q1 - 1);
-      const auto at = text.find(token);
-      if (!token.empty() && at != std::string::npos) {
-        const size_t line = 1 + size_t(std::count(text.begin(), text.begin() + long(at), '\n'));
-        const size_t begin =
-            text.rfind('\n', at) == std::string::npos ? 0 : text.rfind('\n', at) + 1;
-        std::string shown = text.substr(begin, text.find('\n', at) - begin);
-        shown.erase(0, shown.find_first_not_of(" \t"));
-        throw InputError(path + ":" + std::to_string(line) + ": invalid JSON: " + what +
-                         " in: " + shown);
-      }
-    }
-    throw InputError(path + ": invalid JSON: " + what);
-  }
+  return parseJsonText(ss.str(), path);  // depth-checked before anything recurses into it
 }
 
 bool isGltfPath(const std::string& path) {
@@ -221,21 +231,14 @@ class Builder {
     const json& objects = root["objects"];
     for (size_t i = 0; i < objects.size(); ++i)
       readObject(objects[i], "objects[" + std::to_string(i) + "]");
-    for (const auto& key : {"camera", "render", "materials", "lights", "objects"}) (void)key;
-    for (auto it = root.begin(); it != root.end(); ++it) {
-      // "compare" holds relief compare's variants (cmd_compare.cpp); other commands skip it.
-      static const char* known[] = {"camera",  "render",  "materials", "lights",
-                                    "objects", "comment", "$schema",   "compare"};
-      if (std::find_if(std::begin(known), std::end(known),
-                       [&](const char* k) { return it.key() == k; }) == std::end(known))
-        warnOnce(scene_.path + ": unknown top-level key '" + it.key() + "'");
-    }
+    // "compare" holds relief compare's variants (cmd_compare.cpp); other commands skip it.
+    warnUnknownKeys(root, kTopLevelKeys, scene_.path + ": top level");
     resolveMaterials();
   }
 
   void fromGltf(const std::string& path) {
     applyOverrides();
-    GltfContent content = loadGltf(path);
+    GltfContent content = loadGltf(path, scene_.resources->searchPaths());
     addGltf(content, glm::mat4(1), "");
     if (content.camera) {
       scene_.camera.toWorld = content.camera->toWorld;
@@ -261,18 +264,20 @@ class Builder {
     const std::string w = "render";
     if (!r.is_object()) reader_.fail(w, "expected an object");
     auto& s = scene_.render;
-    s.width = reader_.intOr(r, "width", s.width, w);
-    s.height = reader_.intOr(r, "height", s.height, w);
-    s.spp = reader_.intOr(r, "spp", s.spp, w);
-    s.maxDepth = reader_.intOr(r, "max_depth", s.maxDepth, w);
+    warnUnknownKeys(r, kRenderKeys, scene_.path + ": render");
+    s.width = int(reader_.intOr(r, "width", s.width, 1, kMaxSide, w));
+    s.height = int(reader_.intOr(r, "height", s.height, 1, kMaxSide, w));
+    s.spp = int(reader_.intOr(r, "spp", s.spp, 1, kMaxSpp, w));
+    s.maxDepth = int(reader_.intOr(r, "max_depth", s.maxDepth, 1, kMaxDepth, w));
     s.integrator = reader_.stringOr(r, "integrator", s.integrator, w);
     s.filter = reader_.stringOr(r, "filter", s.filter, w);
     s.filterRadius = reader_.numberOr(r, "filter_radius", s.filterRadius, w);
-    s.seed = uint32_t(reader_.intOr(r, "seed", int(s.seed), w));
+    s.seed = uint32_t(reader_.intOr(r, "seed", s.seed, 0, 0xffffffffLL, w));
     s.dicingRate = reader_.numberOr(r, "dicing_rate", s.dicingRate, w);
     s.hybridDicingRate = reader_.numberOr(r, "hybrid_dicing_rate", s.hybridDicingRate, w);
-    s.dicingMaxDepth = reader_.intOr(r, "dicing_max_depth", s.dicingMaxDepth, w);
-    s.dicingMaxTriangles = reader_.intOr(r, "dicing_max_triangles", s.dicingMaxTriangles, w);
+    s.dicingMaxDepth = int(reader_.intOr(r, "dicing_max_depth", s.dicingMaxDepth, 0, 30, w));
+    s.dicingMaxTriangles =
+        int(reader_.intOr(r, "dicing_max_triangles", s.dicingMaxTriangles, 1, 1 << 30, w));
     if (r.contains("shadow_terminator")) {
       const std::string fix = reader_.stringOr(r, "shadow_terminator", "hanika", w);
       if (fix != "hanika" && fix != "none")
@@ -300,21 +305,26 @@ class Builder {
     if (ov_.relief) s.relief = *ov_.relief;
     if (ov_.dicingRate) s.dicingRate = s.hybridDicingRate = *ov_.dicingRate;
     // Absurd sizes are input errors, not allocations that take the machine down.
-    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384 ||
+    if (s.width < 1 || s.height < 1 || s.width > kMaxSide || s.height > kMaxSide ||
         int64_t(s.width) * s.height > (int64_t(1) << 27))
       throw InputError(scene_.path + ": resolution " + std::to_string(s.width) + "x" +
                        std::to_string(s.height) +
                        " is out of range (1..16384 per side, 128 Mpixel total)");
-    if (s.spp < 1 || s.spp > (1 << 20))
+    if (s.spp < 1 || s.spp > kMaxSpp)
       throw InputError(scene_.path + ": spp " + std::to_string(s.spp) +
                        " is out of range (1..1048576)");
-    if (s.maxDepth < 1 || s.maxDepth > 1024)
+    if (s.maxDepth < 1 || s.maxDepth > kMaxDepth)
       throw InputError(scene_.path + ": max_depth must be in 1..1024");
     if (s.integrator != "path" && s.integrator != "whitted")
       throw InputError(scene_.path + ": unknown integrator '" + s.integrator +
                        "' (path or whitted)");
     if (s.filter != "gaussian" && s.filter != "box")
       throw InputError(scene_.path + ": unknown filter '" + s.filter + "' (gaussian or box)");
+    // 0 would put every sample at the pixel centre, a huge radius blur the image away.
+    if (!(s.filterRadius >= kMinFilterRadius && s.filterRadius <= kMaxFilterRadius))
+      throw InputError(scene_.path + ": render.filter_radius " + formatFloat(s.filterRadius) +
+                       " is out of range (" + formatFloat(kMinFilterRadius) + ".." +
+                       formatFloat(kMaxFilterRadius) + " pixels)");
     if (!(s.dicingRate > 0) || s.dicingRate > 1e4f)
       throw InputError(scene_.path + ": dicing rate must be > 0");
     if (!(s.hybridDicingRate > 0) || s.hybridDicingRate > 1e4f)
@@ -328,6 +338,7 @@ class Builder {
   void readCamera(const json& c) {
     const std::string w = "camera";
     if (!c.is_object()) reader_.fail(w, "expected an object");
+    warnUnknownKeys(c, kCameraKeys, scene_.path + ": " + w);
     auto& cam = scene_.camera;
     if (c.contains("position")) cam.position = reader_.vec3(c["position"], w + ".position");
     if (c.contains("look_at")) cam.lookAt = reader_.vec3(c["look_at"], w + ".look_at");
@@ -343,6 +354,8 @@ class Builder {
   void readLight(const json& l, const std::string& w) {
     if (!l.is_object()) reader_.fail(w, "expected an object");
     const std::string type = reader_.stringOr(l, "type", "", w);
+    if (auto known = kLightKeys.find(type); known != kLightKeys.end())
+      warnUnknownKeys(l, known->second, scene_.path + ": " + w);
     LightDesc d;
     if (type == "point") {
       d.type = LightType::Point;
@@ -439,6 +452,11 @@ class Builder {
   void readObject(const json& o, const std::string& w) {
     if (!o.is_object()) reader_.fail(w, "expected an object");
     const std::string type = reader_.stringOr(o, "type", "", w);
+    if (auto shape = kShapeKeys.find(type); shape != kShapeKeys.end()) {
+      std::vector<std::string> known = kTransformKeys;
+      known.insert(known.end(), shape->second.begin(), shape->second.end());
+      warnUnknownKeys(o, known, scene_.path + ": " + w);
+    }
     const glm::mat4 toWorld = reader_.transform(o, w);
     const std::string where = scene_.path + ": " + w;
     if (type == "plane" || type == "sphere") {
@@ -450,7 +468,7 @@ class Builder {
       addMesh(std::move(mesh), toWorld);
     } else if (type == "gltf") {
       const std::string file = scene_.resources->resolvePath(reader_.stringOr(o, "file", "", w));
-      GltfContent content = loadGltf(file);
+      GltfContent content = loadGltf(file, scene_.resources->searchPaths());
       const int overrideMaterial = o.contains("material") ? materialFor(o, w) : -1;
       addGltf(content, toWorld, "", overrideMaterial);
     } else {
@@ -573,19 +591,17 @@ class Builder {
     // Every method uses (h − midlevel)·scale: the height field applies it (textures.h).
     if (relief.contains("midlevel")) {
       if (!relief["midlevel"].is_number())
-        throw InputError(where + ".midlevel: expected a number, got " + relief["midlevel"].dump());
+        throw InputError(where + ".midlevel: expected a number, got " +
+                         quoteJson(relief["midlevel"]));
       heightSpec["midlevel"] = relief["midlevel"];
     }
     SceneResources& res = *scene_.resources;
     slot.height = res.height(heightSpec, where + ".height");
     // Per-method plugin options live in sub-objects: "bump": {"difference": "forward"}, ...
-    static const char* known[] = {"height",     "scale",    "midlevel", "bump",   "normal",
-                                  "normal_map", "normal_resolution", "parallax", "pom", "hybrid",
-                                  "comment"};
-    for (auto it = relief.begin(); it != relief.end(); ++it)
-      if (std::find_if(std::begin(known), std::end(known),
-                       [&](const char* k) { return it.key() == k; }) == std::end(known))
-        warnOnce(where + ": unknown relief key '" + it.key() + "'");
+    static const std::vector<std::string> known = {
+        "height",   "scale", "midlevel", "bump", "normal", "normal_map", "normal_resolution",
+        "parallax", "pom",   "hybrid"};
+    warnUnknownKeys(relief, known, where);
     const json& options = relief;
     // Checked whatever the method, so a misspelt source fails every render alike.
     const NormalMapSource normalSource = normalMapSourceOf(relief, where);

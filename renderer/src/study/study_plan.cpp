@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -70,7 +71,7 @@ int addScene(StudyPlan& plan, const std::string& file, const std::string& where)
 void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json& v,
              const std::string& where) {
   auto number = [&](double lo, double hi, bool loOpen) {
-    if (!v.is_number()) throw InputError(where + ": expected a number, got " + v.dump());
+    if (!v.is_number()) throw InputError(where + ": expected a number, got " + quoteJson(v));
     const double x = v.get<double>();
     if (!std::isfinite(x) || x > hi || (loOpen ? x <= lo : x < lo))
       throw InputError(where + ": " + num(x) + " is out of range (" + (loOpen ? "> " : ">= ") +
@@ -78,7 +79,8 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
     return float(x);
   };
   if (axis == "scene") {
-    if (!v.is_string()) throw InputError(where + ": expected a scene file name, got " + v.dump());
+    if (!v.is_string())
+      throw InputError(where + ": expected a scene file name, got " + quoteJson(v));
     run.scene = addScene(plan, v.get<std::string>(), where);
     run.sceneSwept = true;
     if (!plan.render.spp) run.spp = plan.scenes[run.scene].spp;
@@ -87,12 +89,12 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
       std::string names;
       for (auto it = plan.fixes.begin(); it != plan.fixes.end(); ++it)
         names += (names.empty() ? "" : ", ") + it.key();
-      throw InputError(where + ": " + v.dump() + " is not a fix defined in \"fixes\"" +
+      throw InputError(where + ": " + quoteJson(v) + " is not a fix defined in \"fixes\"" +
                        (names.empty() ? std::string(" (there are none)") : " (" + names + ")"));
     }
     run.fix = v.get<std::string>();
   } else if (axis == "method") {
-    if (!v.is_string()) throw InputError(where + ": expected a method name, got " + v.dump());
+    if (!v.is_string()) throw InputError(where + ": expected a method name, got " + quoteJson(v));
     try {
       run.method = reliefMethodName(parseReliefMethod(v.get<std::string>()));
     } catch (const InputError& e) {
@@ -100,7 +102,7 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
     }
   } else if (axis == "spp") {
     if (!v.is_number_integer() || v.get<int64_t>() < 1 || v.get<int64_t>() > (1 << 20))
-      throw InputError(where + ": spp must be an integer in 1..1048576, got " + v.dump());
+      throw InputError(where + ": spp must be an integer in 1..1048576, got " + quoteJson(v));
     run.spp = v.get<int>();
   } else if (axis == "dicing_rate") {
     run.dicingRate = number(0, 1024, true);
@@ -113,7 +115,7 @@ void setAxis(StudyPlan& plan, StudyRun& run, const std::string& axis, const json
   } else if (axis == "frequency") {
     run.frequency = number(0, 1e6, true);
   } else if (axis == "resolution") {
-    if (!v.is_string()) throw InputError(where + ": expected \"WxH\", got " + v.dump());
+    if (!v.is_string()) throw InputError(where + ": expected \"WxH\", got " + quoteJson(v));
     parseResolution(v.get<std::string>(), where);
     run.resolution = v.get<std::string>();
   }
@@ -223,12 +225,10 @@ json overridesJson(const SceneOverrides& o) {
 }  // namespace
 
 std::pair<int, int> parseResolution(const std::string& text, const std::string& where) {
-  int w = 0, h = 0;
-  char x = 0, extra = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') ||
-      w < 1 || h < 1 || w > 16384 || h > 16384)
+  int64_t w = 0, h = 0;
+  if (!parseIntegerPair(text, "xX", &w, &h) || w < 1 || h < 1 || w > 16384 || h > 16384)
     throw InputError(where + ": expected a resolution WxH (e.g. 240x160), got '" + text + "'");
-  return {w, h};
+  return {int(w), int(h)};
 }
 
 std::string StudyRun::sceneKey(const StudyPlan& plan) const {
@@ -332,7 +332,7 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
       } else if (k == "spp" || k == "max_depth" || k == "seed") {
         if (!v.is_number_integer() || v.get<int64_t>() < (k == "seed" ? 0 : 1) ||
             v.get<int64_t>() > 0xffffffffLL)
-          throw InputError(w + "." + k + ": expected a positive integer, got " + v.dump());
+          throw InputError(w + "." + k + ": expected a positive integer, got " + quoteJson(v));
         if (k == "spp") spp = v.get<int>();
         if (k == "max_depth") plan.render.maxDepth = v.get<int>();
         if (k == "seed") plan.render.seed = v.get<uint32_t>();

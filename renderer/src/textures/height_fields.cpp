@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "textures/textures.h"
 
 namespace relief {
@@ -59,7 +60,7 @@ class SpecReader {
     used_.insert(key);
     if (!object_.contains(key)) return def;
     const json& v = object_[key];
-    if (!v.is_number()) fail(std::string("\"") + key + "\" must be a number, got " + v.dump());
+    if (!v.is_number()) fail(std::string("\"") + key + "\" must be a number, got " + quoteJson(v));
     const double d = v.get<double>();
     if (!std::isfinite(d)) fail(std::string("\"") + key + "\" must be finite");
     return d;
@@ -80,7 +81,7 @@ class SpecReader {
     used_.insert(key);
     if (!object_.contains(key)) return def;
     const json& v = object_[key];
-    if (!v.is_string()) fail(std::string("\"") + key + "\" must be a string, got " + v.dump());
+    if (!v.is_string()) fail(std::string("\"") + key + "\" must be a string, got " + quoteJson(v));
     return v.get<std::string>();
   }
   void markUsed(const char* key) { used_.insert(key); }
@@ -475,7 +476,7 @@ std::unique_ptr<HeightField> makeImageHeight(SpecReader* r, const std::string& f
       else if (s.is_array() && s.size() == 2 && ok(s[0]) && ok(s[1]))
         lookup.uvScale = vec2(s[0].get<float>(), s[1].get<float>());
       else
-        r->fail("\"uv_scale\" must be a positive number or [su, sv], got " + s.dump());
+        r->fail("\"uv_scale\" must be a positive number or [su, sv], got " + quoteJson(s));
     }
   }
   // Heights default to OIIO's smart bicubic (a C2 B-spline when magnifying): bump normals
@@ -511,7 +512,7 @@ std::unique_ptr<HeightField> makeHeightField(const json& spec, float scale,
     throw InputError(where +
                      ": a height field is \"file.png\" or {\"type\": \"image\"|\"sines\"|"
                      "\"bumps\"|\"noise\"|\"constant\", ...}, got " +
-                     spec.dump());
+                     quoteJson(spec));
   SpecReader r(spec, where);
   const std::string type = spec["type"].get<std::string>();
   // An optional "scale" inside the spec multiplies the caller's scale.

@@ -20,6 +20,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "textures/mip_sampler.h"
 
 namespace relief {
@@ -243,7 +244,7 @@ vec2 parseUvScale(const json& spec, const std::string& where) {
   if (finite(s)) return vec2(s.get<float>());
   if (s.is_array() && s.size() == 2 && finite(s[0]) && finite(s[1]))
     return vec2(s[0].get<float>(), s[1].get<float>());
-  throw InputError(where + ": \"uv_scale\" must be a number or [su, sv], got " + s.dump());
+  throw InputError(where + ": \"uv_scale\" must be a number or [su, sv], got " + quoteJson(s));
 }
 
 vec2 parseUvOffset(const json& spec, const std::string& where) {
@@ -252,7 +253,7 @@ vec2 parseUvOffset(const json& spec, const std::string& where) {
   auto finite = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
   if (s.is_array() && s.size() == 2 && finite(s[0]) && finite(s[1]))
     return vec2(s[0].get<float>(), s[1].get<float>());
-  throw InputError(where + ": \"uv_offset\" must be [ou, ov], got " + s.dump());
+  throw InputError(where + ": \"uv_offset\" must be [ou, ov], got " + quoteJson(s));
 }
 
 class ConstantTexture final : public Texture {
@@ -453,7 +454,7 @@ std::unique_ptr<Texture> makeImageTexture(const json& spec, bool srgb,
     if (!c.is_number_integer() || c.get<int>() < 0 || c.get<int>() >= spec0.nchannels)
       throw InputError(where + ": \"channel\" must be an integer in [0, " +
                        std::to_string(spec0.nchannels - 1) + "] for '" + resolvedPath + "', got " +
-                       c.dump());
+                       quoteJson(c));
     channel = c.get<int>();
   }
 
