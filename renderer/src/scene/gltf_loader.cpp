@@ -21,9 +21,11 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 
 namespace relief {
 namespace fs = std::filesystem;
@@ -67,6 +69,168 @@ std::string extensionFor(const std::string& mimeType, const std::vector<unsigned
   if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return "jpg";
   return "bin";
 }
+
+// How tinygltf decodes a URI before it asks for the file ('+' is a space, as in a query).
+std::string tinygltfDecode(const std::string& uri) {
+  std::string out;
+  auto hex = [](char c) -> int {
+    return c >= '0' && c <= '9'   ? c - '0'
+           : c >= 'a' && c <= 'f' ? c - 'a' + 10
+           : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                  : 0;
+  };
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '+') {
+      out += ' ';
+    } else if (uri[i] == '%' && uri.size() > i + 2) {
+      out += char((hex(uri[i + 1]) << 4) | hex(uri[i + 2]));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
+// "http:", "file:", "C:" ...: RFC 3986's scheme, letters first.
+bool hasScheme(const std::string& uri) {
+  if (uri.empty() || !std::isalpha(uchar(uri[0]))) return false;
+  for (size_t i = 1; i < uri.size(); ++i) {
+    if (uri[i] == ':') return true;
+    if (!std::isalnum(uchar(uri[i])) && uri[i] != '+' && uri[i] != '-' && uri[i] != '.')
+      return false;
+  }
+  return false;
+}
+
+bool isInside(const fs::path& file, const fs::path& dir) {
+  auto [d, f] = std::mismatch(dir.begin(), dir.end(), file.begin(), file.end());
+  return d == dir.end();
+}
+
+// What a glTF may read: files inside its own folder or a --search-path folder, judged after
+// ".." and symlinks are resolved, plus data: URIs. Every buffer and image URI is checked up
+// front (an InputError naming the URI), and tinygltf reads only through the callbacks below,
+// which serve exactly the files the check resolved.
+class UriSandbox {
+ public:
+  UriSandbox(std::string gltfPath, const std::vector<std::string>& searchPaths)
+      : gltfPath_(std::move(gltfPath)) {
+    const std::string own = fs::path(gltfPath_).parent_path().string();
+    roots_.push_back(own.empty() ? fs::path(".") : fs::path(own));
+    for (const auto& dir : searchPaths) roots_.emplace_back(dir);
+    std::error_code ec;
+    for (const auto& root : roots_) {
+      const fs::path canonical = fs::weakly_canonical(fs::absolute(root, ec), ec);
+      canonicalRoots_.push_back(ec ? root.lexically_normal() : canonical);
+    }
+    // tinygltf joins its base folder (the text before the last '/') and the decoded URI.
+    const size_t slash = gltfPath_.find_last_of('/');
+    tinygltfBase_ = slash == std::string::npos ? "" : gltfPath_.substr(0, slash);
+  }
+
+  // `what` is e.g. "buffer 0"; throws InputError (via fail) for a URI the glTF may not read.
+  template <class Fail>
+  void check(const std::string& what, const std::string& uri, const Fail& fail) {
+    if (uri.size() >= 5 && std::equal(uri.begin(), uri.begin() + 5, "data:", [](char a, char b) {
+          return std::tolower(uchar(a)) == b;
+        }))
+      return;  // embedded bytes
+    const std::string shown = "URI '" + (uri.size() > 80 ? uri.substr(0, 80) + "…" : uri) + "'";
+    const std::string rule =
+        " (a glTF may read only files in its own folder and the --search-path folders)";
+    if (hasScheme(uri))
+      fail(what + " " + shown + ": only relative file names and data: URIs are allowed" + rule);
+    for (const std::string& decoded : {urlDecode(uri), tinygltfDecode(uri)}) {
+      if (resolved_.count(decoded)) continue;
+      if (decoded.empty()) continue;  // tinygltf reports it
+      if (decoded[0] == '/') fail(what + " " + shown + " is an absolute path" + rule);
+      if (hasScheme(decoded))
+        fail(what + " " + shown + ": only relative file names and data: URIs are allowed" + rule);
+      std::optional<fs::path> found;
+      for (size_t r = 0; r < roots_.size() && !found; ++r) {
+        std::error_code ec;
+        const fs::path candidate = roots_[r] / decoded;
+        const bool exists = fs::exists(candidate, ec);
+        const fs::path canonical = exists ? fs::canonical(candidate, ec)
+                                          : fs::weakly_canonical(fs::absolute(candidate), ec);
+        if (ec || !allowed(canonical))
+          fail(what + " " + shown + " points outside the glTF's folder" + rule);
+        if (exists) found = canonical;
+      }
+      // Missing everywhere: tinygltf (buffers) or the texture reader (images) names it.
+      resolved_[decoded] = found ? *found : roots_[0] / decoded;
+    }
+  }
+
+  // The file relief reads for a URI as written in the glTF (after the check).
+  std::string fileFor(const std::string& uri) const {
+    auto it = resolved_.find(urlDecode(uri));
+    return it == resolved_.end() ? std::string() : it->second.string();
+  }
+
+  tinygltf::FsCallbacks callbacks() {
+    tinygltf::FsCallbacks fs{};
+    fs.FileExists = [](const std::string& path, void* self) {
+      std::error_code ec;
+      const std::string file = static_cast<UriSandbox*>(self)->fileAsked(path);
+      return !file.empty() && fs::is_regular_file(file, ec);
+    };
+    // No ~ or $VAR expansion (tinygltf's default runs wordexp on file names).
+    fs.ExpandFilePath = [](const std::string& path, void*) { return path; };
+    fs.ReadWholeFile = [](std::vector<unsigned char>* out, std::string* err,
+                          const std::string& path, void* self) {
+      const std::string file = static_cast<UriSandbox*>(self)->fileAsked(path);
+      if (file.empty()) {
+        if (err) *err += "relief does not read " + path + " for a glTF\n";
+        return false;
+      }
+      std::ifstream in(file, std::ios::binary);
+      if (!in) {
+        if (err) *err += "cannot open " + file + "\n";
+        return false;
+      }
+      out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      return true;
+    };
+    fs.WriteWholeFile = [](std::string* err, const std::string&, const std::vector<uchar>&, void*) {
+      if (err) *err += "relief never writes through tinygltf\n";
+      return false;
+    };
+    fs.user_data = this;
+    return fs;
+  }
+
+ private:
+  bool allowed(const fs::path& canonical) const {
+    for (const auto& root : canonicalRoots_)
+      if (isInside(canonical, root)) return true;
+    return false;
+  }
+
+  // The file behind a path tinygltf asks for: the glTF itself, or a checked URI joined to
+  // its base folder (never the "./<uri>" it tries next); empty when not allowed. Checked
+  // again at read time, in case a symlink changed since.
+  std::string fileAsked(const std::string& path) const {
+    if (path == gltfPath_) return path;
+    std::string key;
+    if (tinygltfBase_.empty())
+      key = path;
+    else if (path.rfind(tinygltfBase_ + "/", 0) == 0)
+      key = path.substr(tinygltfBase_.size() + 1);
+    else
+      return "";
+    auto it = resolved_.find(key);
+    if (it == resolved_.end()) return "";
+    std::error_code ec;
+    const fs::path canonical = fs::weakly_canonical(it->second, ec);
+    return !ec && allowed(canonical) ? canonical.string() : "";
+  }
+
+  std::string gltfPath_, tinygltfBase_;
+  std::vector<fs::path> roots_, canonicalRoots_;
+  std::map<std::string, fs::path> resolved_;  // decoded URI → file
+};
 
 uint64_t fnv1a(const std::string& text) {
   uint64_t h = 1469598103934665603ull;
@@ -147,7 +311,8 @@ double decodeComponent(const unsigned char* p, int componentType, bool normalize
 
 class GltfImporter {
  public:
-  explicit GltfImporter(std::string path) : path_(std::move(path)) {}
+  GltfImporter(std::string path, const std::vector<std::string>& searchPaths)
+      : path_(std::move(path)), sandbox_(path_, searchPaths) {}
 
   GltfContent run() {
     parse();
@@ -187,8 +352,10 @@ class GltfImporter {
       in.read(magic, 4);
     }
     const bool binary = std::memcmp(magic, "glTF", 4) == 0;
+    checkUris(binary);
     tinygltf::TinyGLTF reader;
     reader.SetImageLoader(keepEncodedImage, nullptr);
+    reader.SetFsCallbacks(sandbox_.callbacks());
     std::string error, warning;
     bool ok = false;
     try {
@@ -207,6 +374,36 @@ class GltfImporter {
       error = trim(error);
       fail(std::string("not a valid ") + (binary ? "glTF binary" : "glTF file") +
            (error.empty() ? "" : ": " + error));
+    }
+  }
+
+  // The glTF's JSON (the whole .gltf, or a .glb's JSON chunk), depth-checked before tinygltf
+  // recurses into it, then every buffer and image URI through the sandbox.
+  void checkUris(bool binary) {
+    std::ifstream in(path_, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (binary) {
+      // 12-byte header, then the first chunk: length, type "JSON", bytes.
+      uint32_t length = 0;
+      if (text.size() < 20 || std::memcmp(text.data() + 16, "JSON", 4) != 0) return;
+      std::memcpy(&length, text.data() + 12, 4);
+      if (length > text.size() - 20) return;  // tinygltf reports the broken binary
+      text = text.substr(20, length);
+    }
+    checkJsonDepth(text, path_);
+    const json root = json::parse(text, nullptr, false);
+    if (!root.is_object()) return;  // tinygltf reports the syntax error
+    for (const char* kind : {"buffers", "images"}) {
+      const json& list = root.value(kind, json::array());
+      if (!list.is_array()) continue;
+      for (size_t i = 0; i < list.size(); ++i) {
+        if (!list[i].is_object() || !list[i].contains("uri") || !list[i]["uri"].is_string())
+          continue;
+        const std::string what = std::string(kind) == "buffers" ? "buffer " + std::to_string(i)
+                                                                : "image " + std::to_string(i);
+        sandbox_.check(what, list[i]["uri"].get<std::string>(),
+                       [this](const std::string& problem) { fail(problem); });
+      }
     }
   }
 
@@ -596,8 +793,9 @@ class GltfImporter {
     if (!imagePaths_[index].empty()) return imagePaths_[index];
     const tinygltf::Image& image = model_.images[index];
     fs::path file;
-    if (!image.uri.empty()) {  // external file, relative to the glTF file
-      file = fs::path(path_).parent_path() / urlDecode(image.uri);
+    if (!image.uri.empty()) {  // external file, checked and resolved by the sandbox
+      file = sandbox_.fileFor(image.uri);
+      if (file.empty()) fail("image " + std::to_string(index) + " has an unchecked URI");
     } else {
       if (image.image.empty()) fail("image " + std::to_string(index) + " has no data");
       file = cacheFolder() /
@@ -736,6 +934,7 @@ class GltfImporter {
   }
 
   std::string path_;
+  UriSandbox sandbox_;
   tinygltf::Model model_;
   GltfContent content_;
   std::vector<std::vector<int64_t>> primitiveMesh_;  // → content_.meshes, or kSkipped
@@ -746,8 +945,8 @@ class GltfImporter {
 
 }  // namespace
 
-GltfContent loadGltf(const std::string& path) {
-  return GltfImporter(path).run();
+GltfContent loadGltf(const std::string& path, const std::vector<std::string>& searchPaths) {
+  return GltfImporter(path, searchPaths).run();
 }
 
 }  // namespace relief

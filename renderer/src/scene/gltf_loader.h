@@ -44,6 +44,9 @@ struct GltfContent {
 // to "wrap": "periodic" | "clamp" | "mirror".
 // Throws InputError naming the file: missing or unreadable, malformed JSON or binary (with
 // tinygltf's message), accessors outside their buffers, invalid geometry.
-GltfContent loadGltf(const std::string& path);
+// External files (buffer and image URIs) are read only from the glTF's folder and the
+// `searchPaths` folders, after ".." and symlinks are resolved; absolute paths, escapes and
+// URI schemes other than data: are InputErrors naming the URI (README: what a glTF may read).
+GltfContent loadGltf(const std::string& path, const std::vector<std::string>& searchPaths = {});
 
 }  // namespace relief
