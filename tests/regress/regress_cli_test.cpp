@@ -1,9 +1,9 @@
 // `relief regress` end to end through the built binary, on a tiny two-case suite: --update then
 // a run passes (exit 0) with report.html, junit.xml, results.json and the images; a changed
-// scene fails (exit 1) and is listed first; a missing or stale reference fails its case; bad
-// input exits 2 naming the file; --update --filter touches only that case's files and prints
-// how the reference changed; a slow case is flagged, not failed; --jobs 2 gives the same
-// figures.
+// scene fails (exit 1) and is listed first; a stale reference fails its case, a missing or
+// corrupt one is bad input (exit 2, after the report); bad input exits 2 naming the file;
+// --update --filter touches only that case's files and prints how the reference changed; a
+// slow case is flagged, not failed; --jobs 2 gives the same figures.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -119,14 +119,18 @@ TEST_F(RegressCli, ChangedSceneFailsAndIsListedFirst) {
   EXPECT_EQ(countOf(junit, "<failure message=\""), 1u);
 }
 
-TEST_F(RegressCli, MissingOrStaleReferenceFailsTheCase) {
+// A missing, incomplete or unreadable reference is bad input: exit 2, after the report that
+// lists the case; a stale one (other settings) fails its case, exit 1.
+TEST_F(RegressCli, MissingReferenceIsBadInputAndStaleReferenceFailsTheCase) {
   json suite = tinySuite();
   writeSuite(suite);
   ProcessResult r = run();
-  EXPECT_EQ(r.exitCode, 1) << r.describe();
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
   EXPECT_NE(r.err.find("no reference"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("--update --filter ball-path"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 cases without a usable reference: exit 2"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(out() / "report.html"));
+  EXPECT_TRUE(json::parse(readFileBytes(out() / "results.json"))["results"][0]["bad_reference"]);
 
   ASSERT_EQ(update().exitCode, 0);
   suite["cases"][0]["spp"] = 16;
@@ -135,6 +139,42 @@ TEST_F(RegressCli, MissingOrStaleReferenceFailsTheCase) {
   EXPECT_EQ(r.exitCode, 1) << r.describe();
   EXPECT_NE(r.err.find("other settings (spp 8 -> 16)"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("FAIL ball-whitted"), std::string::npos) << "only the changed case fails";
+}
+
+TEST_F(RegressCli, CorruptOrIncompleteReferenceIsBadInput) {
+  writeSuite(tinySuite());
+  ASSERT_EQ(update().exitCode, 0);
+  const std::string info = readFileBytes(refs() / "ball-path.json");
+  // Not JSON.
+  writeTextFile(refs() / "ball-path.json", "{\"replicas\": 8,,");
+  ProcessResult r = run({"--quiet"});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
+  EXPECT_NE(r.err.find((refs() / "ball-path.json").string() + ":1:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("FAIL ball-path"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("FAIL ball-whitted"), std::string::npos) << r.err;
+  // A truncated image.
+  writeTextFile(refs() / "ball-path.json", info);
+  const std::string mean = readFileBytes(refs() / "ball-path.mean.exr");
+  writeTextFile(refs() / "ball-path.mean.exr", mean.substr(0, mean.size() / 2));
+  r = run({"--quiet"});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
+  EXPECT_NE(r.err.find("ball-path.mean.exr"), std::string::npos) << r.err;
+  // A missing third file.
+  writeTextFile(refs() / "ball-path.mean.exr", mean);
+  fs::remove(refs() / "ball-path.var.exr");
+  r = run({"--quiet"});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
+  EXPECT_NE(r.err.find("ball-path.var.exr: missing"), std::string::npos) << r.err;
+  // The same through shards and --merge: each shard exits 0, the merge 2.
+  const fs::path sharded = dir_ / "sharded";
+  for (const char* shard : {"0/2", "1/2"})
+    EXPECT_EQ(
+        runRelief({"regress", suitePath(), "-o", sharded.string(), "--shard", shard, "--quiet"},
+                  120)
+            .exitCode,
+        0);
+  r = runRelief({"regress", "--merge", sharded.string()});
+  EXPECT_EQ(r.exitCode, 2) << r.describe();
 }
 
 TEST_F(RegressCli, BadInputExitsTwoNamingTheFile) {

@@ -3,8 +3,9 @@
 //
 // Without --update: renders every selected case, checks it against its reference
 // (regress/statistics.h), and writes DIR/report.html, DIR/junit.xml and DIR/results.json
-// (regress/report.h). Exit status 0 when every case passes, 1 when any fails (a missing or
-// stale reference fails its case), 2 on bad input (the suite, a scene, the options).
+// (regress/report.h). Exit status 0 when every case passes, 1 when any fails (a stale
+// reference fails its case), 2 on bad input (the suite, a scene, the options, or a missing,
+// incomplete or unreadable reference: reported like a failed case, then exit 2).
 // With --update: re-renders the references of the selected cases only (regress/reference.h),
 // replacing each case's files through temporary files and renames, and prints how each new
 // reference differs from the old one. References are never updated implicitly.
@@ -22,6 +23,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "regress/reference.h"
 #include "regress/report.h"
 #include "regress/suite.h"
@@ -97,8 +99,7 @@ std::vector<int> shardsToRun(const std::string& dir, int count,
     const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
     nlohmann::json j;
     try {
-      std::ifstream in(file);
-      j = nlohmann::json::parse(in);
+      j = parseJsonFileChecked(file.string());
     } catch (const std::exception&) {
       todo.push_back(i);
       continue;
@@ -151,6 +152,7 @@ CaseResult runCase(const RegressionCase& c, const RegressCommand& cmd, const Ren
     r.error = std::string(e.what()) + " (" + updateHint + ")";
   }
   if (!ref && r.error.empty()) r.error = "no reference in " + cmd.refsDir + " (" + updateHint + ")";
+  r.badReference = !ref;
   if (ref) {
     r.referenceInfo = ref->info;
     r.referenceSeconds = ref->info.value("timed_s", 0.0);
@@ -317,10 +319,11 @@ int runRegress(RegressCommand cmd) {
   run.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writeReports(run, results);
 
-  int failed = 0, slow = 0;
+  int failed = 0, slow = 0, badReferences = 0;
   for (const auto& r : results) {
     failed += !r.passed;
     slow += r.perfFlag;
+    badReferences += r.badReference;
   }
   std::printf(
       "relief regress: %s: %zu cases, %zu passed, %d failed, %d performance flag%s, %.1f s; "
@@ -328,11 +331,16 @@ int runRegress(RegressCommand cmd) {
       suite.name.c_str(), results.size(), results.size() - size_t(failed), failed, slow,
       slow == 1 ? "" : "s", run.wallSeconds,
       (fs::path(cmd.outDir) / "report.html").string().c_str());
-  return failed ? 1 : 0;
+  // A missing or unreadable reference is bad input (2), after the report that lists it.
+  if (badReferences)
+    std::fprintf(stderr, "relief regress: %d case%s without a usable reference: exit 2\n",
+                 badReferences, badReferences == 1 ? "" : "s");
+  return badReferences ? 2 : failed ? 1 : 0;
 }
 
 // `--merge DIR`: every shard's verdicts, in suite order, as the report, junit.xml and
-// results.json one machine writes; exit 1 when any case failed, as a local run.
+// results.json one machine writes; exit 1 when any case failed, 2 when a reference was
+// missing or unreadable, as a local run.
 int mergeRegress(const RegressCommand& cmd) {
   const auto start = std::chrono::steady_clock::now();
   const std::string dir = cmd.merge;
@@ -341,9 +349,8 @@ int mergeRegress(const RegressCommand& cmd) {
   std::vector<nlohmann::json> parts;
   for (int i = 0; i < count; ++i) {
     const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");
-    std::ifstream in(file);
     try {
-      parts.push_back(nlohmann::json::parse(in));
+      parts.push_back(parseJsonFileChecked(file.string()));
     } catch (const std::exception& e) {
       throw InputError(file.string() + ": unreadable shard results: " + e.what());
     }
@@ -383,10 +390,11 @@ int mergeRegress(const RegressCommand& cmd) {
   run.wallSeconds =
       wall + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writeReports(run, results);
-  int failed = 0, slow = 0;
+  int failed = 0, slow = 0, badReferences = 0;
   for (const auto& r : results) {
     failed += !r.passed;
     slow += r.perfFlag;
+    badReferences += r.badReference;
     if (!r.passed)
       std::fprintf(stderr, "relief regress: FAIL %s\n    %s", r.spec->name.c_str(),
                    (r.error.empty() ? r.comparison.failureText() : r.error + "\n").c_str());
@@ -396,7 +404,11 @@ int mergeRegress(const RegressCommand& cmd) {
       "shards; report %s\n",
       suite.name.c_str(), results.size(), results.size() - size_t(failed), failed, slow,
       slow == 1 ? "" : "s", count, (fs::path(dir) / "report.html").string().c_str());
-  return failed ? 1 : 0;
+  // A missing or unreadable reference is bad input (2), after the report that lists it.
+  if (badReferences)
+    std::fprintf(stderr, "relief regress: %d case%s without a usable reference: exit 2\n",
+                 badReferences, badReferences == 1 ? "" : "s");
+  return badReferences ? 2 : failed ? 1 : 0;
 }
 
 int submitRegress(const RegressCommand& cmd) {

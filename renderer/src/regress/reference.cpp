@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/json_checks.h"
 #include "render/image_io.h"
 
 namespace fs = std::filesystem;
@@ -220,9 +221,8 @@ std::optional<ReferenceSet> loadReference(const std::string& dir, const std::str
   if (ref.data.mean.width != ref.data.variance.width ||
       ref.data.mean.height != ref.data.variance.height)
     throw InputError(paths.variance + ": its size differs from " + paths.mean);
-  std::ifstream in(paths.info);
+  ref.info = parseJsonFileChecked(paths.info);  // InputError naming the file and line
   try {
-    ref.info = json::parse(in);
     ref.data.replicas = ref.info.at("replicas").get<int>();
     ref.data.spp = ref.info.at("settings").at("spp").get<int>();
   } catch (const json::exception& e) {

@@ -399,6 +399,7 @@ json caseResultToJson(const CaseResult& r) {
       {"passed", r.passed},
       {"error", r.error},
       {"compared", r.compared},
+      {"bad_reference", r.badReference},
       {"seconds", r.seconds},
       {"render_s", r.renderSeconds},
       {"build_s", r.buildSeconds},
@@ -439,6 +440,7 @@ CaseResult caseResultFromJson(const json& j, const RegressionCase* spec) {
   r.passed = j.at("passed");
   r.error = j.at("error");
   r.compared = j.at("compared");
+  r.badReference = j.value("bad_reference", false);
   r.seconds = j.at("seconds");
   r.renderSeconds = j.at("render_s");
   r.buildSeconds = j.at("build_s");
@@ -515,6 +517,7 @@ json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results) {
     json cj{{"name", r.spec->name},
             {"passed", r.passed},
             {"error", r.error},
+            {"bad_reference", r.badReference},
             {"seconds", r.seconds},
             {"render_s", r.renderSeconds},
             {"build_s", r.buildSeconds},

@@ -25,6 +25,8 @@ struct CaseResult {
   bool passed = false;
   std::string error;      // the case could not be compared (no reference, stale reference...)
   bool compared = false;  // `comparison` holds figures
+  // The reference is missing, incomplete or unreadable: bad input, the run exits 2.
+  bool badReference = false;
   Comparison comparison;
   double seconds = 0;  // build + render (what the performance flag compares)
   double renderSeconds = 0, buildSeconds = 0;
