@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <new>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -112,6 +113,9 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
     rtcReleaseGeometry(g);
   }
   rtcCommitScene(scene_);
+  // Embree reports running out of memory through its error callback only: make it the
+  // bad_alloc the renderer turns into a message naming the settings to change.
+  if (rtcGetDeviceError(device_) == RTC_ERROR_OUT_OF_MEMORY) throw std::bad_alloc();
   buildSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 

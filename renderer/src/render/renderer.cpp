@@ -9,6 +9,7 @@
 #include <chrono>
 #include <stdexcept>
 
+#include "core/error.h"
 #include "core/progress.h"
 #include "core/sampler.h"
 
@@ -34,6 +35,24 @@ glm::vec2 filterOffset(const RenderSettings& s, const glm::vec2& u) {
 
 }  // namespace
 
+std::string outOfMemoryMessage(const Scene& scene) {
+  const RenderSettings& s = scene.render;
+  std::string msg = scene.path + ": out of memory building the scene's geometry and BVH (" +
+                    std::to_string(scene.triangleCount()) + " triangles before dicing)";
+  if (reliefDicesGeometry(s.relief)) {
+    const bool hybrid = s.relief == ReliefMethod::Hybrid;
+    char rate[32];
+    std::snprintf(rate, sizeof rate, "%g", double(hybrid ? s.hybridDicingRate : s.dicingRate));
+    msg += std::string(" while dicing for ") + reliefMethodName(s.relief) + " at " + rate +
+           " px per edge: raise " + (hybrid ? "render.hybrid_dicing_rate" : "render.dicing_rate") +
+           " (or --dicing-rate) or lower render.dicing_max_triangles (now " +
+           std::to_string(s.dicingMaxTriangles) + ")";
+  } else {
+    msg += ": use a smaller model or a machine with more memory";
+  }
+  return msg;
+}
+
 Camera makeCamera(const Scene& scene) {
   const auto& c = scene.camera;
   const auto& r = scene.render;
@@ -50,11 +69,16 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options)
   // Dicing and Embree's build run on TBB too: with the render's thread count.
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena(threads).execute([&] {
-    geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
-    lights_ = std::make_unique<LightSet>(scene, *geometry_);
-    accel_ = std::make_unique<EmbreeAccel>(*geometry_, options.accel);
-  });
+  try {
+    tbb::task_arena(threads).execute([&] {
+      geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
+      lights_ = std::make_unique<LightSet>(scene, *geometry_);
+      accel_ = std::make_unique<EmbreeAccel>(*geometry_, options.accel);
+    });
+  } catch (const std::bad_alloc&) {
+    // The settings ask for more memory than this machine gives: say which ones (exit 2).
+    throw InputError(outOfMemoryMessage(scene));
+  }
   context_ = std::make_unique<RenderContext>(
       RenderContext{scene, *geometry_, *accel_, *lights_, camera_.pixelSpread()});
   integrator_ = makeIntegrator(scene.render.integrator, *context_);

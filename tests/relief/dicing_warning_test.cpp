@@ -1,0 +1,42 @@
+// A dice that the triangle budget stops short of the requested rate says so once per run,
+// naming the setting that limited it (render.dicing_max_triangles) and the rate it reached.
+#include <gtest/gtest.h>
+
+#include "support/cli_helpers.h"
+
+namespace relief::test {
+namespace {
+
+using nlohmann::json;
+
+TEST(DicingWarning, ABindingTriangleBudgetNamesTheSettingToChange) {
+  TempDir dir("relief-dicing-warning");
+  const json scene = {
+      {"render",
+       {{"width", 48},
+        {"height", 48},
+        {"spp", 1},
+        {"relief", "displacement"},
+        {"dicing_max_triangles", 2000}}},
+      {"camera", {{"position", {0, 2, 3}}, {"look_at", {0, 0, 0}}}},
+      {"materials",
+       {{"floor",
+         {{"type", "diffuse"},
+          {"relief", {{"height", {{"type", "noise"}, {"frequency", 8}}}, {"scale", 0.05}}}}}}},
+      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}}})},
+      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})}};
+  const std::string file = writeSceneFile(dir / "scene.json", scene);
+  const ProcessResult r =
+      runRelief({"render", file, "-o", (dir / "out.exr").string(), "--quiet"}, 120);
+  ASSERT_EQ(r.exitCode, 0) << r.describe();
+  EXPECT_NE(r.err.find(file + ": displacement at dicing rate"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exceeds the triangle budget of 2000 (render.dicing_max_triangles)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("longer than the requested render.dicing_rate of 1 px"), std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("(raise render.dicing_max_triangles)"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace relief::test
