@@ -1,6 +1,8 @@
 // SIGTERM during a long render: relief stops after the tiles in flight, writes what it has
 // as a partial image marked "relief:partial", and exits with status 130 on its own (it is
 // not killed by the signal). A user who interrupts a two-hour render keeps the pixels.
+// SIGINT or SIGTERM during a long set-up phase (dicing, relief bake, relief normalmap) ends
+// the command with status 130 within a second or two of the signal, writing no image.
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -25,11 +27,11 @@ TEST(CliSignal, SigtermWritesAPartialImageAndExits130) {
   ReliefProcess relief({"render", sourcePath("scenes/default.json"), "-o", out, "--res", "640x640",
                         "--spp", "256", "--threads", "2", "--quiet", "--stats", stats});
   ASSERT_GT(relief.pid(), 0);
-  // Signal only once relief handles SIGTERM (it installs the handler after loading the
-  // scene), then give it a moment to render some tiles.
+  // Signal only once relief handles SIGTERM, then give it time to load the scene, set up
+  // and render some tiles (a signal in set-up writes no image).
   ASSERT_TRUE(relief.waitForSignalHandler(SIGTERM, 60))
       << "relief never installed a SIGTERM handler";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   ASSERT_TRUE(relief.running()) << "the render finished before it could be interrupted";
   ASSERT_TRUE(relief.sendSignal(SIGTERM));
   const ProcessResult r = relief.wait(60);
@@ -63,6 +65,125 @@ TEST(CliSignal, SigtermWritesAPartialImageAndExits130) {
     const nlohmann::json s = nlohmann::json::parse(in);
     if (s.contains("partial")) EXPECT_TRUE(s["partial"].get<bool>());
   }
+}
+
+// Starts relief, waits until it handles `sig` and then `delay` more, signals it and waits.
+struct Interruption {
+  ProcessResult result;
+  double secondsToExit = -1;  // from the signal to the exit
+  bool stillRunningAtSignal = false;
+};
+Interruption interrupt(const std::vector<std::string>& args, int sig,
+                       std::chrono::milliseconds delay) {
+  Interruption i;
+  ReliefProcess relief(args);
+  if (!relief.waitForSignalHandler(sig, 60)) {
+    i.result = relief.wait(1);
+    return i;
+  }
+  std::this_thread::sleep_for(delay);
+  i.stillRunningAtSignal = relief.running();
+  const auto sent = std::chrono::steady_clock::now();
+  relief.sendSignal(sig);
+  i.result = relief.wait(120);
+  i.secondsToExit = std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  return i;
+}
+
+// A budget-bound dice: far finer than the budget allows, so dicing fills the budget, coarsens
+// the rate and dices again, for seconds (7 s on 2 busy cores) before the first sample.
+nlohmann::json slowDicingScene() {
+  nlohmann::json scene = bumpyBallScene(640, 480, 1, "path", 0.05);
+  scene["render"]["relief"] = "displacement";
+  scene["render"]["dicing_rate"] = 0.02;
+  scene["render"]["dicing_max_triangles"] = 3000000;
+  return scene;
+}
+
+// The whole time limit of a prompt stop: a property with a generous bound, not a benchmark
+// (polls come every few milliseconds; the rest is exit and a busy machine).
+constexpr double kPromptSeconds = 2.0;
+
+void expectPromptStop(const Interruption& i, const std::string& phase) {
+  ASSERT_TRUE(i.stillRunningAtSignal) << "finished before the signal: " << i.result.describe();
+  ASSERT_FALSE(i.result.timedOut) << i.result.describe();
+  ASSERT_TRUE(i.result.exited) << "killed by the signal instead of handling it: "
+                               << i.result.describe();
+  EXPECT_EQ(i.result.exitCode, 130) << i.result.describe();
+  EXPECT_LT(i.secondsToExit, kPromptSeconds) << "the signal waited for the phase to end";
+  EXPECT_NE(i.result.err.find("interrupted while " + phase), std::string::npos)
+      << "stderr should name the phase: " << i.result.describe();
+}
+
+TEST(CliSignal, SigintDuringDicingExits130AtOnceWritingNothing) {
+  TempDir dir("relief-signal-dice");
+  const std::string scene = writeSceneFile(dir / "scene.json", slowDicingScene());
+  const std::string out = (dir / "out.exr").string();
+  const Interruption i = interrupt({"render", scene, "-o", out, "--threads", "2", "--quiet"},
+                                   SIGINT, std::chrono::milliseconds(1500));
+  expectPromptStop(i, "dicing");
+  EXPECT_FALSE(fs::exists(out)) << "a set-up interrupt has no pixels to write";
+  for (const auto& name : dir.fileNames()) EXPECT_EQ(name.find(".lock"), std::string::npos) << name;
+}
+
+TEST(CliSignal, SigtermDuringDicingExits130AtOnce) {
+  TempDir dir("relief-signal-dice");
+  const std::string scene = writeSceneFile(dir / "scene.json", slowDicingScene());
+  const std::string out = (dir / "out.png").string();
+  const Interruption i = interrupt({"render", scene, "-o", out, "--threads", "2", "--quiet"},
+                                   SIGTERM, std::chrono::milliseconds(1500));
+  expectPromptStop(i, "dicing");
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(CliSignal, SigintDuringCompareDicingExits130AtOnce) {
+  // relief compare renders without partial images: a stop in dicing ends it the same way.
+  TempDir dir("relief-signal-compare");
+  const std::string scene = writeSceneFile(dir / "scene.json", slowDicingScene());
+  const Interruption i =
+      interrupt({"compare", scene, "-o", (dir / "cmp").string(), "--methods", "displacement",
+                 "--threads", "2", "--quiet"},
+                SIGINT, std::chrono::milliseconds(1500));
+  expectPromptStop(i, "dicing");
+}
+
+TEST(CliSignal, SigtermDuringBakeExits130AtOnceWritingNothing) {
+  TempDir dir("relief-signal-bake");
+  const std::string out = (dir / "normal.png").string();
+  // Minutes of rays: 2048² texels, 16 samples and 32 occlusion rays each.
+  const Interruption i =
+      interrupt({"bake", "--low", sourcePath("scenes/bake/low.gltf"), "--high",
+                 sourcePath("scenes/bake/high.gltf"), "-o", out, "--size", "2048", "--samples",
+                 "16", "--ao-samples", "32", "--ao-map", (dir / "ao.png").string(), "--threads",
+                 "2", "--quiet"},
+                SIGTERM, std::chrono::milliseconds(1500));
+  expectPromptStop(i, "baking");
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(fs::exists(dir / "ao.png"));
+}
+
+TEST(CliSignal, SigintDuringNormalmapExits130AtOnceWritingNothing) {
+  TempDir dir("relief-signal-normalmap");
+  // A big height image (4096² floats, noise so it compresses badly): reading and converting
+  // it takes seconds; the signal comes as soon as relief handles it.
+  const int size = 4096;
+  Image height;
+  height.width = height.height = size;
+  height.channels = {"Y"};
+  height.pixels.resize(size_t(size) * size);
+  uint32_t state = 12345;
+  for (float& v : height.pixels) {
+    state = state * 1664525u + 1013904223u;
+    v = float(state >> 8) / float(1u << 24);
+  }
+  const std::string input = (dir / "height.exr").string();
+  writeImage(height, input);
+  height = Image();
+  const std::string out = (dir / "normal.png").string();
+  const Interruption i = interrupt({"normalmap", input, "-o", out, "--bits", "16"}, SIGINT,
+                                   std::chrono::milliseconds(0));
+  expectPromptStop(i, "reading the height image");
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace

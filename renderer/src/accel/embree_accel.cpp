@@ -11,12 +11,14 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/stop.h"
 
 namespace relief {
 
 namespace {
 
 void errorCallback(void*, RTCError code, const char* message) {
+  if (code == RTC_ERROR_CANCELLED) return;  // our progress monitor asked (a stop request)
   warnOnce(std::string("Embree error ") + std::to_string(int(code)) + ": " +
            (message ? message : ""));
 }
@@ -72,15 +74,27 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
       &bytes_);
   const RTCSceneFlags flags = options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE;
 
+  // A stop request cancels a build: the monitor's false makes rtcCommitScene return early,
+  // with RTC_ERROR_CANCELLED; the constructor then frees what it made and throws Interrupted.
+  const RTCProgressMonitorFunction monitor = [](void*, double) { return !stopRequested(); };
+  auto commit = [&](RTCScene s) {
+    rtcSetSceneProgressMonitorFunction(s, monitor, nullptr);
+    rtcCommitScene(s);
+    // Other errors were reported by errorCallback, as before.
+    if (rtcGetDeviceError(device_) != RTC_ERROR_CANCELLED && !stopRequested()) return;
+    releaseAll();
+    throw Interrupted("while building the BVH");
+  };
+
   std::map<const Mesh*, RTCScene> prototypeScene;
   for (const Mesh* mesh : geometry.prototypes()) {
     RTCScene s = rtcNewScene(device_);
+    prototypes_.push_back(s);
     rtcSetSceneFlags(s, flags);
     RTCGeometry g = makeTriangles(device_, *mesh);
     rtcAttachGeometryByID(s, g, 0);
     rtcReleaseGeometry(g);
-    rtcCommitScene(s);
-    prototypes_.push_back(s);
+    commit(s);
     prototypeScene[mesh] = s;
   }
 
@@ -111,14 +125,21 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
     rtcAttachGeometryByID(scene_, g, id);
     rtcReleaseGeometry(g);
   }
-  rtcCommitScene(scene_);
+  commit(scene_);
   buildSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 EmbreeAccel::~EmbreeAccel() {
+  releaseAll();
+}
+
+void EmbreeAccel::releaseAll() {
   if (scene_) rtcReleaseScene(scene_);
   for (RTCScene s : prototypes_) rtcReleaseScene(s);
   if (device_) rtcReleaseDevice(device_);
+  scene_ = nullptr;
+  prototypes_.clear();
+  device_ = nullptr;
 }
 
 namespace {

@@ -71,6 +71,7 @@ class EmbreeAccel {
   RTCScene handle() const { return scene_; }
 
  private:
+  void releaseAll();
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<RTCScene> prototypes_;

@@ -14,6 +14,7 @@
 #include "core/error.h"
 #include "core/progress.h"
 #include "core/sampler.h"
+#include "core/stop.h"
 #include "render/renderer.h"
 #include "render/scene_geometry.h"
 
@@ -99,6 +100,7 @@ void dilateImpl(int width, int height, const std::vector<TexelState>& state, int
   };
   std::vector<size_t> fillNow;
   for (int pass = 1;; ++pass) {
+    throwIfStopRequested("filling the map's borders");
     const bool padMore = pass <= padding;
     if (!padMore && pendingMisses == 0) break;
     fillNow.clear();
@@ -171,6 +173,7 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
       throw InputError(r.mesh->name +
                        ": LOW has no UVs (texture coordinates), so there is no "
                        "layout to bake into");
+  throwIfStopRequested("setting up the bake");
   EmbreeAccel accel(high);
 
   BakeResult result;
@@ -243,6 +246,7 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
     tbb::parallel_for(tbb::blocked_range<int>(0, H, 1), [&](const tbb::blocked_range<int>& range) {
       Counts& c = counts.local();
       for (int y = range.begin(); y != range.end(); ++y) {
+        throwIfStopRequested("baking");
         const auto& candidates = rows[y];
         for (int x = 0; x < W && !candidates.empty(); ++x) {
           glm::vec3 normalSum(0);

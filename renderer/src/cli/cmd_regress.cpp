@@ -22,6 +22,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "core/error.h"
+#include "core/stop.h"
 #include "regress/reference.h"
 #include "regress/report.h"
 #include "regress/suite.h"
@@ -123,6 +124,7 @@ void forEachCase(size_t count, int jobs, const std::function<void(size_t)>& work
   auto worker = [&] {
     for (size_t i; !stop && (i = next++) < count;) {
       try {
+        throwIfStopRequested("between regression cases");
         work(i);
       } catch (...) {
         errors[i] = std::current_exception();

@@ -2,7 +2,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "core/error.h"
+#include "core/stop.h"
 #include "render/image_io.h"
 #include "render/partial_image.h"
 #include "render/renderer.h"
@@ -17,12 +17,6 @@
 namespace relief::cli {
 
 namespace {
-
-std::atomic<bool> gCancel{false};
-
-extern "C" void onSignal(int) {
-  gCancel.store(true);
-}
 
 struct RenderCommand {
   SceneOptions scene;
@@ -76,9 +70,6 @@ int runRender(const RenderCommand& cmd) {
                      cmd.crop + "'");
   if (!cmd.samples.empty() && !parseSampleRange(cmd.samples, &samples))
     throw InputError("--samples: expected A:B (sample indices A..B-1), got '" + cmd.samples + "'");
-  // From here on Ctrl-C/SIGTERM ask for a clean stop: the tiles done so far are written.
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
   Scene scene = cmd.scene.load();
   const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
   if (cmd.crop.empty()) crop = {0, 0, width, height};
@@ -101,7 +92,9 @@ int runRender(const RenderCommand& cmd) {
   RenderOptions options;
   options.threads = cmd.scene.threads;
   options.quiet = cmd.scene.quiet;
-  options.cancel = &gCancel;
+  // A stop request in sampling keeps the tiles done (a partial image); in set-up (loading,
+  // dicing, the BVH) it throws Interrupted, and nothing is written.
+  options.cancel = &stopFlag();
   options.crop = crop;
   options.sampleBegin = samples.begin;
   options.sampleEnd = samples.end;
@@ -110,8 +103,6 @@ int runRender(const RenderCommand& cmd) {
   Image image = renderer.render(&stats);
   const size_t sceneBytes = renderer.sceneBytes();
   const MemoryAccount memory = renderer.memory();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   setRenderMetadata(image, scene);
   if (part) setPartMetadata(image, crop, samples);
   WriteOptions wo;

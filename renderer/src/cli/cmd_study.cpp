@@ -14,7 +14,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -25,6 +24,7 @@
 #include "cli/shards.h"
 #include "compare/metrics.h"
 #include "core/error.h"
+#include "core/stop.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "study/study_plan.h"
@@ -57,11 +57,6 @@ const std::vector<std::string> kColumns = {
     "interior_pixels", "image", "scene", "fix", "black_pixels", "nan_pixels", "energy",
     "coverage_pixels", "coverage_iou"};
 // clang-format on
-
-std::atomic<bool> gCancel{false};
-void onSignal(int) {
-  gCancel = true;
-}
 
 std::string num(double v) {
   char buf[32];
@@ -257,7 +252,7 @@ Rendered renderVariant(const StudyScene& from, const json& sceneJson, const Scen
   RenderOptions ro;
   ro.threads = cmd.threads;
   ro.quiet = true;  // the study prints its own progress over runs
-  ro.cancel = &gCancel;
+  ro.cancel = &stopFlag();  // sampling stops with a partial image; set-up throws Interrupted
   Rendered r;
   r.dicingRate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
                                                              : scene.render.dicingRate;
@@ -336,8 +331,8 @@ int runStudy(const StudyCommand& cmd) {
   fs::create_directories(dir / "references", ec);
   if (!fs::is_directory(dir / "renders") || !fs::is_directory(dir / "references"))
     throw InputError(dir.string() + ": cannot create the output folder");
-  checkOrWriteFingerprint(plan, dir);
   if (shard.active()) fs::create_directories(dir / "shards", ec);
+  checkOrWriteFingerprint(plan, dir);
   // A shard keeps its rows apart (DIR/shards/results-I-of-N.csv); `--merge` combines them.
   ResultsFile results(shard.active()
                           ? (dir / "shards" / ("results-" + shard.tag() + ".csv")).string()
@@ -356,132 +351,132 @@ int runStudy(const StudyCommand& cmd) {
                  plan.name.c_str(), shard.active() ? (", shard " + cmd.shard).c_str() : "", total,
                  total - todo, todo, dir.c_str());
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
   const auto studyStart = std::chrono::steady_clock::now();
   size_t rendered = 0;
   std::string referenceKey;
   Image reference;
   std::set<std::string> warmed;  // StudyRun::warmUpKey values whose one-off costs are paid
   bool interrupted = false;
-  for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
-    if (!mine[runIndex]) continue;
-    const StudyRun& run = plan.runs[runIndex];
-    const std::string key = run.key(plan), sceneKey = run.sceneKey(plan);
-    const StudyScene& scene = plan.scenes[run.scene];
-    if (results.done(key)) continue;
-    if (gCancel) {
-      interrupted = true;
-      break;
-    }
-
-    // The reference of this scene variant: rendered once, kept on disk for resumes.
-    if (referenceKey != sceneKey) {
-      const fs::path refPath = dir / "references" / (sceneKey + ".exr");
-      if (fs::exists(refPath, ec)) {
-        reference = readImage(refPath.string());
-      } else {
-        if (!cmd.quiet)
-          std::fprintf(stderr, "relief: reference %s (%s, %d spp)...\n", sceneKey.c_str(),
-                       plan.reference.method.c_str(), plan.reference.spp);
-        Rendered ref = renderVariant(scene, runScene(plan, run, true),
-                                     referenceOverrides(plan, run), "reference " + sceneKey, cmd);
-        if (ref.stats.partial) {
-          interrupted = true;
-          break;
-        }
-        writeImage(ref.image, refPath.string());
-        writeImage(ref.image, (dir / "references" / (sceneKey + ".png")).string());
-        if (!cmd.quiet)
-          std::fprintf(stderr, "relief: reference %s: %.2f s, %zu triangles\n", sceneKey.c_str(),
-                       ref.totalSeconds, ref.stats.triangles);
-        reference = std::move(ref.image);
-      }
-      referenceKey = sceneKey;
-    }
-
-    const json variant = runScene(plan, run, false);
-    const SceneOverrides ov = runOverrides(plan, run);
-    // One-off costs are kept out of the rows: normal mapping's map is baked once per height
-    // and cached on disk, and a texture's first use reads it and builds its MIP levels. A
-    // tiny untimed render per method and scene variant pays them before the timed run.
-    if (warmed.insert(run.warmUpKey(plan)).second) {
-      SceneOverrides tiny = ov;
-      tiny.width = 32;
-      tiny.height = 32;
-      tiny.spp = 1;
-      if (renderVariant(scene, variant, tiny, key + " warm-up", cmd).stats.partial) {
+  try {
+    for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
+      if (!mine[runIndex]) continue;
+      const StudyRun& run = plan.runs[runIndex];
+      const std::string key = run.key(plan), sceneKey = run.sceneKey(plan);
+      const StudyScene& scene = plan.scenes[run.scene];
+      if (results.done(key)) continue;
+      if (stopRequested()) {
         interrupted = true;
         break;
       }
+
+      // The reference of this scene variant: rendered once, kept on disk for resumes.
+      if (referenceKey != sceneKey) {
+        const fs::path refPath = dir / "references" / (sceneKey + ".exr");
+        if (fs::exists(refPath, ec)) {
+          reference = readImage(refPath.string());
+        } else {
+          if (!cmd.quiet)
+            std::fprintf(stderr, "relief: reference %s (%s, %d spp)...\n", sceneKey.c_str(),
+                         plan.reference.method.c_str(), plan.reference.spp);
+          Rendered ref = renderVariant(scene, runScene(plan, run, true),
+                                       referenceOverrides(plan, run), "reference " + sceneKey, cmd);
+          if (ref.stats.partial) {
+            interrupted = true;
+            break;
+          }
+          writeImage(ref.image, refPath.string());
+          writeImage(ref.image, (dir / "references" / (sceneKey + ".png")).string());
+          if (!cmd.quiet)
+            std::fprintf(stderr, "relief: reference %s: %.2f s, %zu triangles\n", sceneKey.c_str(),
+                         ref.totalSeconds, ref.stats.triangles);
+          reference = std::move(ref.image);
+        }
+        referenceKey = sceneKey;
+      }
+
+      const json variant = runScene(plan, run, false);
+      const SceneOverrides ov = runOverrides(plan, run);
+      // One-off costs are kept out of the rows: normal mapping's map is baked once per height
+      // and cached on disk, and a texture's first use reads it and builds its MIP levels. A
+      // tiny untimed render per method and scene variant pays them before the timed run.
+      if (warmed.insert(run.warmUpKey(plan)).second) {
+        SceneOverrides tiny = ov;
+        tiny.width = 32;
+        tiny.height = 32;
+        tiny.spp = 1;
+        if (renderVariant(scene, variant, tiny, key + " warm-up", cmd).stats.partial) {
+          interrupted = true;
+          break;
+        }
+      }
+      Rendered r = renderVariant(scene, variant, ov, key, cmd);
+      if (r.stats.partial) {
+        interrupted = true;
+        break;
+      }
+      const std::string image = "renders/" + key + ".png";
+      writeImage(r.image, (dir / "renders" / (key + ".exr")).string());
+      writeImage(r.image, (dir / image).string());
+      const ImageErrors e = compareImages(reference, r.image);
+      const double rays = double(r.stats.rays.total());
+      std::map<std::string, std::string> row = {
+          {"key", key},
+          {"method", run.method},
+          {"spp", std::to_string(run.spp)},
+          // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
+          // chart and the time-error curves need it. Other methods leave it empty.
+          {"dicing_rate",
+           reliefDicesGeometry(parseReliefMethod(run.method)) ? num(r.dicingRate) : ""},
+          {"step", opt(run.step)},
+          {"amplitude", opt(run.amplitude)},
+          {"elevation_deg", opt(run.elevationDeg)},
+          {"frequency", opt(run.frequency)},
+          {"resolution", run.resolution.value_or("")},
+          {"width", std::to_string(r.image.width)},
+          {"height", std::to_string(r.image.height)},
+          {"integrator", ov.integrator.value_or("")},
+          {"seed", ov.seed ? std::to_string(*ov.seed) : ""},
+          {"render_s", num(r.stats.renderSeconds)},
+          {"total_s", num(r.totalSeconds)},
+          {"rays_per_s", num(r.stats.renderSeconds > 0 ? rays / r.stats.renderSeconds : 0)},
+          {"triangles", std::to_string(r.stats.triangles)},
+          {"dicing_s", num(r.stats.dicing.seconds)},
+          {"bvh_s", num(r.stats.bvhSeconds)},
+          {"peak_memory_bytes", std::to_string(r.memoryBytes)},
+          {"process_peak_rss_bytes", std::to_string(peakMemoryBytes())},
+          {"rmse", num(e.rmse)},
+          {"relmse", num(e.relmse)},
+          {"flip", num(e.flip)},
+          {"psnr", num(e.psnr)},
+          {"silhouette_pixels", std::to_string(e.silhouettePixels)},
+          {"silhouette_iou", num(e.silhouetteIou)},
+          {"interior_rmse", num(e.interiorRmse)},
+          {"interior_pixels", std::to_string(e.interiorPixels)},
+          {"image", image},
+          {"scene", scene.name},
+          {"fix", run.fix.value_or("")},
+          {"black_pixels", std::to_string(e.blackPixels)},
+          {"nan_pixels", std::to_string(e.nanPixels)},
+          {"energy", num(e.energy)},
+          {"coverage_pixels", std::to_string(e.coveragePixels)},
+          {"coverage_iou", num(e.coverageIou)}};
+      std::vector<std::string> cells;
+      for (const auto& column : kColumns) cells.push_back(row.at(column));
+      results.append(cells);
+      ++rendered;
+      if (!cmd.quiet) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count();
+        const double eta = elapsed / double(rendered) * double(todo - rendered);
+        std::fprintf(stderr,
+                     "relief: [%zu/%zu] %-44s %6.2f s  RMSE %.4f  IoU %.4f  elapsed %s  ETA %s\n",
+                     rendered, todo, key.c_str(), r.totalSeconds, e.rmse, e.silhouetteIou,
+                     duration(elapsed).c_str(), duration(eta).c_str());
+      }
     }
-    Rendered r = renderVariant(scene, variant, ov, key, cmd);
-    if (r.stats.partial) {
-      interrupted = true;
-      break;
-    }
-    const std::string image = "renders/" + key + ".png";
-    writeImage(r.image, (dir / "renders" / (key + ".exr")).string());
-    writeImage(r.image, (dir / image).string());
-    const ImageErrors e = compareImages(reference, r.image);
-    const double rays = double(r.stats.rays.total());
-    std::map<std::string, std::string> row = {
-        {"key", key},
-        {"method", run.method},
-        {"spp", std::to_string(run.spp)},
-        // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
-        // chart and the time-error curves need it. Other methods leave it empty.
-        {"dicing_rate",
-         reliefDicesGeometry(parseReliefMethod(run.method)) ? num(r.dicingRate) : ""},
-        {"step", opt(run.step)},
-        {"amplitude", opt(run.amplitude)},
-        {"elevation_deg", opt(run.elevationDeg)},
-        {"frequency", opt(run.frequency)},
-        {"resolution", run.resolution.value_or("")},
-        {"width", std::to_string(r.image.width)},
-        {"height", std::to_string(r.image.height)},
-        {"integrator", ov.integrator.value_or("")},
-        {"seed", ov.seed ? std::to_string(*ov.seed) : ""},
-        {"render_s", num(r.stats.renderSeconds)},
-        {"total_s", num(r.totalSeconds)},
-        {"rays_per_s", num(r.stats.renderSeconds > 0 ? rays / r.stats.renderSeconds : 0)},
-        {"triangles", std::to_string(r.stats.triangles)},
-        {"dicing_s", num(r.stats.dicing.seconds)},
-        {"bvh_s", num(r.stats.bvhSeconds)},
-        {"peak_memory_bytes", std::to_string(r.memoryBytes)},
-        {"process_peak_rss_bytes", std::to_string(peakMemoryBytes())},
-        {"rmse", num(e.rmse)},
-        {"relmse", num(e.relmse)},
-        {"flip", num(e.flip)},
-        {"psnr", num(e.psnr)},
-        {"silhouette_pixels", std::to_string(e.silhouettePixels)},
-        {"silhouette_iou", num(e.silhouetteIou)},
-        {"interior_rmse", num(e.interiorRmse)},
-        {"interior_pixels", std::to_string(e.interiorPixels)},
-        {"image", image},
-        {"scene", scene.name},
-        {"fix", run.fix.value_or("")},
-        {"black_pixels", std::to_string(e.blackPixels)},
-        {"nan_pixels", std::to_string(e.nanPixels)},
-        {"energy", num(e.energy)},
-        {"coverage_pixels", std::to_string(e.coveragePixels)},
-        {"coverage_iou", num(e.coverageIou)}};
-    std::vector<std::string> cells;
-    for (const auto& column : kColumns) cells.push_back(row.at(column));
-    results.append(cells);
-    ++rendered;
-    if (!cmd.quiet) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count();
-      const double eta = elapsed / double(rendered) * double(todo - rendered);
-      std::fprintf(stderr,
-                   "relief: [%zu/%zu] %-44s %6.2f s  RMSE %.4f  IoU %.4f  elapsed %s  ETA %s\n",
-                   rendered, todo, key.c_str(), r.totalSeconds, e.rmse, e.silhouetteIou,
-                   duration(elapsed).c_str(), duration(eta).c_str());
-    }
+  } catch (const Interrupted&) {
+    interrupted = true;  // in a run's set-up (dicing, baking, the BVH): its row is not written
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
 
   if (shard.active()) {
     if (interrupted) {

@@ -1,12 +1,15 @@
 // relief — when does faked relief hold up, and when do you need true displacement?
-// Exit status: 0 success, 2 bad input or usage, 1 internal failure.
+// Exit status: 0 success, 2 bad input or usage, 1 internal failure, 130 interrupted.
 #include <cstdio>
 #include <map>
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/stop.h"
 
 int main(int argc, char** argv) {
+  // Before anything long can start: Ctrl-C and SIGTERM stop every phase at its next poll.
+  relief::installStopHandlers();
   CLI::App app{"relief: bump mapping, normal mapping and true displacement, compared"};
   app.set_version_flag("--version", std::string("relief ") + RELIEF_VERSION);
   app.require_subcommand(1);
@@ -44,6 +47,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : commands)
       if (sub->parsed()) return run();
     return 2;
+  } catch (const relief::Interrupted& e) {
+    std::fprintf(stderr, "relief: %s; stopped (exit 130)\n", e.what());
+    return 130;
   } catch (const relief::InputError& e) {
     std::fprintf(stderr, "relief: error: %s\n", e.what());
     return 2;

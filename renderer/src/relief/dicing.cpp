@@ -12,6 +12,8 @@
 #include <memory>
 #include <unordered_map>
 
+#include "core/stop.h"
+
 namespace relief {
 
 namespace {
@@ -365,7 +367,8 @@ class PieceDicer {
     uint8_t owners = 0;
     for (int e = 0; e < 3; ++e) owners |= uint8_t(piece_.edge[e].shared.owner) << e;
     work_.push_back({{0, 1, 2}, owners});
-    while (!work_.empty()) {
+    for (size_t step = 0; !work_.empty(); ++step) {
+      if (step % 4096 == 0) throwIfStopRequested("dicing");  // a huge base triangle
       const Tri tri = work_.back();
       work_.pop_back();
       uint32_t edge[3];
@@ -756,6 +759,7 @@ class Dicer {
     nextTriangle_ = triangles;
     estimate_.resize(triangles);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, triangles), [&](const auto& range) {
+      throwIfStopRequested("dicing");
       for (size_t t = range.begin(); t != range.end(); ++t) estimate_[t] = pieceRates(t);
     });
     size_t peak = bytes_.peak;
@@ -764,9 +768,20 @@ class Dicer {
     // merged, in that order, by one task (the only one that touches the merge's tables).
     Window windows[2];
     tbb::task_group merging;
+    // A stop request throws from the loop below: the merge in flight finishes first.
+    struct WaitForMerge {
+      tbb::task_group& group;
+      ~WaitForMerge() {
+        try {
+          group.wait();
+        } catch (...) {
+        }
+      }
+    } waitForMerge{merging};
     bool merged = true;
     size_t mergePeak = 0, mergingBytes = 0;
     for (size_t k = 0;; ++k) {
+      throwIfStopRequested("dicing");
       Window& w = windows[k % 2];
       fill(&w);
       if (w.pieces.empty()) break;
@@ -829,6 +844,7 @@ class Dicer {
     w->diced.resize(w->pieces.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, w->pieces.size(), 1), [&](const auto& range) {
       for (size_t i = range.begin(); i != range.end(); ++i) {
+        throwIfStopRequested("dicing");
         PieceDicer dicer(ctx_, w->pieces[i]);
         dicer.dice(&w->diced[i]);
       }

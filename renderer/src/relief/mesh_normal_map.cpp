@@ -18,6 +18,7 @@
 
 #include "bake/baker.h"
 #include "core/error.h"
+#include "core/stop.h"
 #include "relief/normalmap_from_height.h"
 #include "render/scene_geometry.h"
 #include "textures/textures.h"
@@ -206,6 +207,7 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
     // Affine: one shading point, moved to each texel's uv.
     const ShadingPoint templ = shadingPointAt(0, 1.0f / 3.0f, 1.0f / 3.0f);
     tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+      throwIfStopRequested("baking a normal map");
       for (int y = rows.begin(); y != rows.end(); ++y)
         for (int x = 0; x < W; ++x) {
           ShadingPoint sp = templ;
@@ -250,6 +252,7 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
   }
 
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+    throwIfStopRequested("baking a normal map");
     for (int y = rows.begin(); y != rows.end(); ++y)
       for (int x = 0; x < W; ++x) {
         const auto& candidates = cells[size_t(y / kCell) * cellsX + x / kCell];

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/stop.h"
 #include "textures/textures.h"
 
 namespace relief {
@@ -71,6 +72,7 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
   OIIO::ImageBuf out(spec);
   std::vector<float> pixels(static_cast<size_t>(w) * h * 3);
   for (int row = 0; row < h; ++row) {
+    throwIfStopRequested("making a normal map");
     for (int col = 0; col < w; ++col) {
       const float di = at(col + 1, row) - at(col - 1, row);  // H(i+1,j) − H(i−1,j)
       const float dj = at(col, row - 1) - at(col, row + 1);  // H(i,j+1) − H(i,j−1)
@@ -140,7 +142,8 @@ OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heigh
   // a 2048² map of a multi-octave noise takes seconds on one core.
   std::atomic<int> nextRow{0};
   auto work = [&] {
-    for (int y; (y = nextRow++) < heightPx;)
+    // Plain threads cannot throw: they stop, and the caller throws.
+    for (int y; !stopRequested() && (y = nextRow++) < heightPx;)
       for (int x = 0; x < width; ++x)
         values[static_cast<size_t>(y) * width + x] =
             height.eval(vec2((x + 0.5f) / width, (y + 0.5f) / heightPx), dx, dy);
@@ -152,6 +155,7 @@ OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heigh
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  throwIfStopRequested("sampling a height field for a normal map");
   OIIO::ImageBuf out(OIIO::ImageSpec(width, heightPx, 1, OIIO::TypeFloat));
   out.set_pixels(OIIO::ROI(0, width, 0, heightPx, 0, 1, 0, 1), OIIO::TypeFloat, values.data());
   return out;

@@ -11,6 +11,7 @@
 
 #include "core/progress.h"
 #include "core/sampler.h"
+#include "core/stop.h"
 
 namespace relief {
 
@@ -52,6 +53,7 @@ Renderer::Renderer(const Scene& scene, const RenderOptions& options)
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena(threads).execute([&] {
     geometry_ = std::make_unique<SceneGeometry>(scene, camera_, &dicing_);
+    throwIfStopRequested("setting up the scene");
     lights_ = std::make_unique<LightSet>(scene, *geometry_);
     accel_ = std::make_unique<EmbreeAccel>(*geometry_, options.accel);
   });
@@ -81,23 +83,32 @@ void Renderer::forEachTile(const char* label, const PixelRect& rect, PerPixel&& 
       options_.threads > 0 ? options_.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   Progress progress(label, uint64_t(tilesX) * tilesY, options_.quiet);
+  // With a cancel flag the caller takes the tiles done as a partial image; without one a stop
+  // request ends the render with Interrupted.
+  const std::atomic<bool>& stop = options_.cancel ? *options_.cancel : stopFlag();
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, tilesX * tilesY, 1),
                       [&](const tbb::blocked_range<int>& range) {
                         for (int tile = range.begin(); tile != range.end(); ++tile) {
-                          if (options_.cancel && options_.cancel->load(std::memory_order_relaxed))
-                            return;
+                          if (stop.load(std::memory_order_relaxed)) return;
                           const int tx = tile % tilesX, ty = tile / tilesX;
                           const int x0 = rect.x0 + tx * kTileSize, y0 = rect.y0 + ty * kTileSize;
                           const int x1 = std::min(rect.x1, x0 + kTileSize),
                                     y1 = std::min(rect.y1, y0 + kTileSize);
-                          for (int y = y0; y < y1; ++y)
-                            for (int x = x0; x < x1; ++x) perPixel(x, y);
+                          try {
+                            for (int y = y0; y < y1; ++y)
+                              for (int x = x0; x < x1; ++x) perPixel(x, y);
+                          } catch (const Interrupted&) {
+                            // A texture's first use (its MIP levels) polls the flag too.
+                            if (!options_.cancel) throw;
+                            return;
+                          }
                           progress.advance();
                         }
                       });
   });
   progress.finish();
+  if (!options_.cancel) throwIfStopRequested("rendering");
 }
 
 Image Renderer::render(RenderStats* stats) {

@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "core/sampler.h"
+#include "core/stop.h"
 
 namespace relief {
 
@@ -40,6 +41,7 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
   OIIO::TextureOpt opt;
   Storage storage = Storage::Float;
   for (int m = 0;; ++m) {
+    throwIfStopRequested("reading a texture's MIP levels");
     OIIO::ImageSpec spec;
     if (!cache->get_imagespec(name, spec, 0, m)) break;
     if (m == 0)
@@ -143,6 +145,7 @@ void MipSampler::addSlopes(Wrap wrap) {
   // At a texel centre the B-spline's weights are (1, 4, 1)/6 across and its derivative's
   // (−1, 0, 1)/2 along: a central difference smoothed across.
   for (Level& level : levels_) {
+    throwIfStopRequested("computing a height texture's slopes");
     const int w = level.width, h = level.height;
     level.slopes.assign(size_t(w) * size_t(h) * 2, 0.0f);
     auto at = [&](int x, int y) {

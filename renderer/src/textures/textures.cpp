@@ -20,6 +20,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/stop.h"
 #include "textures/mip_sampler.h"
 
 namespace relief {
@@ -195,6 +196,7 @@ std::string linearisedCopyFor(const std::string& path, const OIIO::ImageSpec& sp
   OIIO::ImageBuf src(path, 0, 0, nullptr, &readConfig);
   if (!src.read(0, 0, /*force=*/true, OIIO::TypeDesc::FLOAT))
     throw InputError(where + ": cannot read texture '" + path + "': " + src.geterror());
+  throwIfStopRequested("linearising a texture");
   const int colourChannels = std::min(
       3, spec.alpha_channel >= 0 && spec.alpha_channel < 3 ? spec.alpha_channel : spec.nchannels);
   const OIIO::ROI roi = src.roi();
