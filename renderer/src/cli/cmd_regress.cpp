@@ -22,6 +22,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "core/stop.h"
 #include "regress/reference.h"
 #include "regress/report.h"
@@ -250,6 +251,13 @@ int runRegress(RegressCommand cmd) {
   fs::create_directories(cmd.outDir, ec);
   if (!fs::is_directory(cmd.outDir, ec))
     throw InputError(cmd.outDir + ": cannot create the output folder");
+  // One run per folder (per shard: a job array's shards share it).
+  if (shard.active()) fs::create_directories(fs::path(cmd.outDir) / "shards", ec);
+  const OutputLock lock(
+      shard.active()
+          ? (fs::path(cmd.outDir) / "shards" / (".results-" + shard.tag() + ".lock")).string()
+          : (fs::path(cmd.outDir) / ".relief.lock").string(),
+      shard.active() ? cmd.outDir + " (shard " + cmd.shard + ")" : cmd.outDir);
 
   std::vector<CaseResult> results(selected.size());
   forEachCase(selected.size(), cmd.jobs, [&](size_t i) {
@@ -340,6 +348,7 @@ int mergeRegress(const RegressCommand& cmd) {
   const std::string dir = cmd.merge;
   const int count = shardCountIn(dir, "relief regress");
   requireShardsDone(dir, count);
+  const OutputLock lock((fs::path(dir) / ".relief.lock").string(), dir);
   std::vector<nlohmann::json> parts;
   for (int i = 0; i < count; ++i) {
     const fs::path file = fs::path(dir) / "shards" / ("results-" + Shard{i, count}.tag() + ".json");

@@ -9,6 +9,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "core/stop.h"
 #include "render/image_io.h"
 #include "render/partial_image.h"
@@ -70,6 +71,9 @@ int runRender(const RenderCommand& cmd) {
                      cmd.crop + "'");
   if (!cmd.samples.empty() && !parseSampleRange(cmd.samples, &samples))
     throw InputError("--samples: expected A:B (sample indices A..B-1), got '" + cmd.samples + "'");
+  // Two renders onto one file refuse rather than race (a missing folder is reported later).
+  const OutputLock lock(lockFileBeside(cmd.output), cmd.output,
+                        OutputLock::IfUncreatable::Proceed);
   Scene scene = cmd.scene.load();
   const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
   if (cmd.crop.empty()) crop = {0, 0, width, height};

@@ -24,6 +24,7 @@
 #include "cli/shards.h"
 #include "compare/metrics.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "core/stop.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
@@ -332,6 +333,12 @@ int runStudy(const StudyCommand& cmd) {
   if (!fs::is_directory(dir / "renders") || !fs::is_directory(dir / "references"))
     throw InputError(dir.string() + ": cannot create the output folder");
   if (shard.active()) fs::create_directories(dir / "shards", ec);
+  // One run per folder (per shard: a job array's shards share it): a second run would render
+  // every run again and append it twice.
+  const OutputLock lock(
+      shard.active() ? (dir / "shards" / (".results-" + shard.tag() + ".lock")).string()
+                     : (dir / ".relief.lock").string(),
+      shard.active() ? dir.string() + " (shard " + cmd.shard + ")" : dir.string());
   checkOrWriteFingerprint(plan, dir);
   // A shard keeps its rows apart (DIR/shards/results-I-of-N.csv); `--merge` combines them.
   ResultsFile results(shard.active()
@@ -513,6 +520,7 @@ int mergeStudy(const StudyCommand& cmd) {
   std::error_code ec;
   if (!fs::exists(fingerprintPath, ec))
     throw InputError(dir.string() + ": not a study folder (no study.json)");
+  const OutputLock lock((dir / ".relief.lock").string(), dir.string());
   const json info = readSceneJson(fingerprintPath);
   const StudyPlan plan = loadStudy(info.value("study", ""), info.value("quick", false));
   checkOrWriteFingerprint(plan, dir);
