@@ -137,7 +137,15 @@ class ResultsFile {
     std::stringstream ss(text);
     std::string line;
     bool header = true;
+    // A row is complete when it has every column and a key. Of several rows with one key
+    // (two runs wrote the folder at once, or a hand edit) the last complete one wins, in the
+    // place of the first.
+    std::map<std::string, size_t> rowOf;
+    std::vector<size_t> malformedLines;
+    std::vector<std::string> duplicatedKeys;
+    size_t duplicateRows = 0, lineNumber = 0;
     while (std::getline(ss, line)) {
+      ++lineNumber;
       const auto cells = splitCsv(line);
       if (header) {
         if (cells != kColumns)
@@ -147,14 +155,54 @@ class ResultsFile {
         header = false;
         continue;
       }
-      if (cells.size() != kColumns.size()) {
-        warnOnce(path_ + ": skipped a malformed row");
+      if (cells.size() != kColumns.size() || cells[0].empty()) {
+        malformedLines.push_back(lineNumber);
         continue;
       }
-      rows_.push_back(cells);
-      doneKeys_.insert(cells[0]);
+      const auto [it, fresh] = rowOf.emplace(cells[0], rows_.size());
+      if (fresh) {
+        rows_.push_back(cells);
+        doneKeys_.insert(cells[0]);
+        continue;
+      }
+      ++duplicateRows;
+      rows_[it->second] = cells;
+      if (std::find(duplicatedKeys.begin(), duplicatedKeys.end(), cells[0]) ==
+          duplicatedKeys.end())
+        duplicatedKeys.push_back(cells[0]);
     }
     resumed_ = doneKeys_.size();
+    if (malformedLines.empty() && duplicateRows == 0) return;
+    // Rewritten once, atomically: results.json and later resumes see each run once.
+    std::string clean = joinCsv(kColumns);
+    for (const auto& row : rows_) clean += joinCsv(row);
+    writeAtomically(path_, [&](const std::string& tmp) {
+      std::ofstream out(tmp, std::ios::binary);
+      out << clean;
+      if (!out.flush()) throw InputError(path_ + ": cannot write");
+    });
+    std::string what;
+    if (!malformedLines.empty()) {
+      what = std::to_string(malformedLines.size()) + " malformed row" +
+             (malformedLines.size() == 1 ? "" : "s") + " (line" +
+             (malformedLines.size() == 1 ? " " : "s ") + listed(malformedLines) + ")";
+    }
+    if (duplicateRows > 0) {
+      what += std::string(what.empty() ? "" : " and ") + std::to_string(duplicateRows) +
+              " duplicate row" + (duplicateRows == 1 ? "" : "s") + " of run" +
+              (duplicatedKeys.size() == 1 ? " " : "s ") + listed(duplicatedKeys) +
+              " (the last complete row of each is kept)";
+    }
+    warnOnce(path_ + ": dropped " + what + "; rewrote the file");
+  }
+
+  // Up to ten items, comma-separated, then how many more.
+  template <class T>
+  static std::string listed(const std::vector<T>& items) {
+    std::ostringstream out;
+    for (size_t i = 0; i < items.size() && i < 10; ++i) out << (i ? ", " : "") << items[i];
+    if (items.size() > 10) out << " and " << items.size() - 10 << " more";
+    return out.str();
   }
 
   std::string path_;
