@@ -1,9 +1,10 @@
 // `relief study STUDY.json -o DIR`: renders every run of a study (study/study_plan.h), scores
 // each against the reference render of its scene variant, and charts speed against accuracy.
 //
-// DIR/results.csv   one row per run, appended and flushed as each run ends (never rewritten),
-//                   so an interrupted study resumes where it stopped and a killed one leaves a
-//                   valid file; DIR/results.json is written from it at the end.
+// DIR/results.csv   one row per run, appended and flushed as each run ends, so an interrupted
+//                   study resumes where it stopped and a killed one leaves a valid file (a
+//                   resume rewrites it only to drop duplicate or malformed rows); DIR/results.json
+//                   is written from it at the end. DIR/.relief.lock keeps a second run out.
 // DIR/renders/      each run's EXR and PNG; DIR/references/ the references (reused on resume).
 // DIR/study.json    what the results were computed with: a restart with other settings is
 //                   refused instead of mixing incomparable rows.
@@ -95,7 +96,8 @@ std::string duration(double seconds) {
 
 // results.csv, opened for appending. A row is one write() of one line on an O_APPEND file,
 // fsync'd before the next run starts: a kill leaves at most a torn last line, which the next
-// start cuts off (the only change ever made to existing content).
+// start cuts off. Duplicate keys and malformed rows (a hand edit, or two runs before the
+// folder lock) are dropped by one atomic rewrite.
 class ResultsFile {
  public:
   explicit ResultsFile(const std::string& path) : path_(path) {
