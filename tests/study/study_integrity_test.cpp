@@ -3,6 +3,7 @@
 // lock goes with the run however it ends (a stale one left by a SIGKILL is taken over, one
 // from another host is refused with the file to remove); on resume, duplicated rows keep the
 // last complete one and malformed rows are dropped, with a warning, in one atomic rewrite.
+// Ctrl-C in a run's dicing stops the study at once, without that run's row.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -150,6 +151,38 @@ TEST_F(StudyIntegrity, ALiveHolderOnThisHostIsRefused) {
             std::string::npos)
       << r.err;
   EXPECT_EQ(readFileBytes(lock), mine);
+}
+
+TEST_F(StudyIntegrity, CtrlCDuringARunsDicingStopsTheStudyAtOnce) {
+  // One displacement run far finer than its triangle budget: seconds of dicing, coarsening and
+  // dicing again (12 s on 2 busy cores; the reference, at 1 px per edge, about one).
+  json scene = bumpyBallScene(640, 480, 1, "path", 0.05);
+  scene["render"]["dicing_max_triangles"] = 3000000;
+  writeSceneFile(dir_ / "slow.json", scene);
+  const std::string study = writeSceneFile(
+      dir_ / "slow-study.json",
+      {{"name", "slow"},
+       {"scene", "slow.json"},
+       {"reference", {{"spp", 1}, {"dicing_rate", 1}}},
+       {"axes", {{"method", {"displacement"}}, {"dicing_rate", {0.02}}}}});
+  const fs::path out = dir_ / "out";
+  ReliefProcess p({"study", study, "-o", out.string(), "--no-charts", "--threads", "2"});
+  ASSERT_TRUE(waitFor(out / "references" / "base.exr", p)) << "no reference rendered";
+  // Into dicing: the untimed 32×32 warm-up's (seconds too at this rate) or the run's.
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_TRUE(p.running());
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_TRUE(p.sendSignal(SIGINT));
+  const ProcessResult r = p.wait(120);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+  ASSERT_TRUE(r.exited) << r.describe();
+  EXPECT_EQ(r.exitCode, 130) << r.describe();
+  EXPECT_LT(seconds, 2.0) << "the signal waited for dicing to end";
+  EXPECT_NE(r.err.find("interrupted; 0 of 1 runs"), std::string::npos) << r.err;
+  EXPECT_EQ(readCsv(out / "results.csv").rows.size(), 0u);
+  EXPECT_EQ(json::parse(readFileBytes(out / "results.json")).at("runs").size(), 0u);
+  EXPECT_FALSE(fs::exists(out / ".relief.lock"));
 }
 
 TEST_F(StudyIntegrity, ResumeDropsDuplicateAndMalformedRowsOnceWithAWarning) {
