@@ -1,9 +1,10 @@
 // `relief study STUDY.json -o DIR`: renders every run of a study (study/study_plan.h), scores
 // each against the reference render of its scene variant, and charts speed against accuracy.
 //
-// DIR/results.csv   one row per run, appended and flushed as each run ends (never rewritten),
-//                   so an interrupted study resumes where it stopped and a killed one leaves a
-//                   valid file; DIR/results.json is written from it at the end.
+// DIR/results.csv   one row per run, appended and flushed as each run ends, so an interrupted
+//                   study resumes where it stopped and a killed one leaves a valid file (a
+//                   resume rewrites it only to drop duplicate or malformed rows); DIR/results.json
+//                   is written from it at the end. DIR/.relief.lock keeps a second run out.
 // DIR/renders/      each run's EXR and PNG; DIR/references/ the references (reused on resume).
 // DIR/study.json    what the results were computed with: a restart with other settings is
 //                   refused instead of mixing incomparable rows.
@@ -14,7 +15,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -25,6 +25,8 @@
 #include "cli/shards.h"
 #include "compare/metrics.h"
 #include "core/error.h"
+#include "core/output_lock.h"
+#include "core/stop.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
 #include "study/study_plan.h"
@@ -57,11 +59,6 @@ const std::vector<std::string> kColumns = {
     "interior_pixels", "image", "scene", "fix", "black_pixels", "nan_pixels", "energy",
     "coverage_pixels", "coverage_iou"};
 // clang-format on
-
-std::atomic<bool> gCancel{false};
-void onSignal(int) {
-  gCancel = true;
-}
 
 std::string num(double v) {
   char buf[32];
@@ -99,7 +96,8 @@ std::string duration(double seconds) {
 
 // results.csv, opened for appending. A row is one write() of one line on an O_APPEND file,
 // fsync'd before the next run starts: a kill leaves at most a torn last line, which the next
-// start cuts off (the only change ever made to existing content).
+// start cuts off. Duplicate keys and malformed rows (a hand edit, or two runs before the
+// folder lock) are dropped by one atomic rewrite.
 class ResultsFile {
  public:
   explicit ResultsFile(const std::string& path) : path_(path) {
@@ -141,7 +139,15 @@ class ResultsFile {
     std::stringstream ss(text);
     std::string line;
     bool header = true;
+    // A row is complete when it has every column and a key. Of several rows with one key
+    // (two runs wrote the folder at once, or a hand edit) the last complete one wins, in the
+    // place of the first.
+    std::map<std::string, size_t> rowOf;
+    std::vector<size_t> malformedLines;
+    std::vector<std::string> duplicatedKeys;
+    size_t duplicateRows = 0, lineNumber = 0;
     while (std::getline(ss, line)) {
+      ++lineNumber;
       const auto cells = splitCsv(line);
       if (header) {
         if (cells != kColumns)
@@ -151,14 +157,54 @@ class ResultsFile {
         header = false;
         continue;
       }
-      if (cells.size() != kColumns.size()) {
-        warnOnce(path_ + ": skipped a malformed row");
+      if (cells.size() != kColumns.size() || cells[0].empty()) {
+        malformedLines.push_back(lineNumber);
         continue;
       }
-      rows_.push_back(cells);
-      doneKeys_.insert(cells[0]);
+      const auto [it, fresh] = rowOf.emplace(cells[0], rows_.size());
+      if (fresh) {
+        rows_.push_back(cells);
+        doneKeys_.insert(cells[0]);
+        continue;
+      }
+      ++duplicateRows;
+      rows_[it->second] = cells;
+      if (std::find(duplicatedKeys.begin(), duplicatedKeys.end(), cells[0]) ==
+          duplicatedKeys.end())
+        duplicatedKeys.push_back(cells[0]);
     }
     resumed_ = doneKeys_.size();
+    if (malformedLines.empty() && duplicateRows == 0) return;
+    // Rewritten once, atomically: results.json and later resumes see each run once.
+    std::string clean = joinCsv(kColumns);
+    for (const auto& row : rows_) clean += joinCsv(row);
+    writeAtomically(path_, [&](const std::string& tmp) {
+      std::ofstream out(tmp, std::ios::binary);
+      out << clean;
+      if (!out.flush()) throw InputError(path_ + ": cannot write");
+    });
+    std::string what;
+    if (!malformedLines.empty()) {
+      what = std::to_string(malformedLines.size()) + " malformed row" +
+             (malformedLines.size() == 1 ? "" : "s") + " (line" +
+             (malformedLines.size() == 1 ? " " : "s ") + listed(malformedLines) + ")";
+    }
+    if (duplicateRows > 0) {
+      what += std::string(what.empty() ? "" : " and ") + std::to_string(duplicateRows) +
+              " duplicate row" + (duplicateRows == 1 ? "" : "s") + " of run" +
+              (duplicatedKeys.size() == 1 ? " " : "s ") + listed(duplicatedKeys) +
+              " (the last complete row of each is kept)";
+    }
+    warnOnce(path_ + ": dropped " + what + "; rewrote the file");
+  }
+
+  // Up to ten items, comma-separated, then how many more.
+  template <class T>
+  static std::string listed(const std::vector<T>& items) {
+    std::ostringstream out;
+    for (size_t i = 0; i < items.size() && i < 10; ++i) out << (i ? ", " : "") << items[i];
+    if (items.size() > 10) out << " and " << items.size() - 10 << " more";
+    return out.str();
   }
 
   std::string path_;
@@ -257,7 +303,7 @@ Rendered renderVariant(const StudyScene& from, const json& sceneJson, const Scen
   RenderOptions ro;
   ro.threads = cmd.threads;
   ro.quiet = true;  // the study prints its own progress over runs
-  ro.cancel = &gCancel;
+  ro.cancel = &stopFlag();  // sampling stops with a partial image; set-up throws Interrupted
   Rendered r;
   r.dicingRate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
                                                              : scene.render.dicingRate;
@@ -336,8 +382,14 @@ int runStudy(const StudyCommand& cmd) {
   fs::create_directories(dir / "references", ec);
   if (!fs::is_directory(dir / "renders") || !fs::is_directory(dir / "references"))
     throw InputError(dir.string() + ": cannot create the output folder");
-  checkOrWriteFingerprint(plan, dir);
   if (shard.active()) fs::create_directories(dir / "shards", ec);
+  // One run per folder (per shard: a job array's shards share it): a second run would render
+  // every run again and append it twice.
+  const OutputLock lock(
+      shard.active() ? (dir / "shards" / (".results-" + shard.tag() + ".lock")).string()
+                     : (dir / ".relief.lock").string(),
+      shard.active() ? dir.string() + " (shard " + cmd.shard + ")" : dir.string());
+  checkOrWriteFingerprint(plan, dir);
   // A shard keeps its rows apart (DIR/shards/results-I-of-N.csv); `--merge` combines them.
   ResultsFile results(shard.active()
                           ? (dir / "shards" / ("results-" + shard.tag() + ".csv")).string()
@@ -356,132 +408,132 @@ int runStudy(const StudyCommand& cmd) {
                  plan.name.c_str(), shard.active() ? (", shard " + cmd.shard).c_str() : "", total,
                  total - todo, todo, dir.c_str());
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
   const auto studyStart = std::chrono::steady_clock::now();
   size_t rendered = 0;
   std::string referenceKey;
   Image reference;
   std::set<std::string> warmed;  // StudyRun::warmUpKey values whose one-off costs are paid
   bool interrupted = false;
-  for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
-    if (!mine[runIndex]) continue;
-    const StudyRun& run = plan.runs[runIndex];
-    const std::string key = run.key(plan), sceneKey = run.sceneKey(plan);
-    const StudyScene& scene = plan.scenes[run.scene];
-    if (results.done(key)) continue;
-    if (gCancel) {
-      interrupted = true;
-      break;
-    }
-
-    // The reference of this scene variant: rendered once, kept on disk for resumes.
-    if (referenceKey != sceneKey) {
-      const fs::path refPath = dir / "references" / (sceneKey + ".exr");
-      if (fs::exists(refPath, ec)) {
-        reference = readImage(refPath.string());
-      } else {
-        if (!cmd.quiet)
-          std::fprintf(stderr, "relief: reference %s (%s, %d spp)...\n", sceneKey.c_str(),
-                       plan.reference.method.c_str(), plan.reference.spp);
-        Rendered ref = renderVariant(scene, runScene(plan, run, true),
-                                     referenceOverrides(plan, run), "reference " + sceneKey, cmd);
-        if (ref.stats.partial) {
-          interrupted = true;
-          break;
-        }
-        writeImage(ref.image, refPath.string());
-        writeImage(ref.image, (dir / "references" / (sceneKey + ".png")).string());
-        if (!cmd.quiet)
-          std::fprintf(stderr, "relief: reference %s: %.2f s, %zu triangles\n", sceneKey.c_str(),
-                       ref.totalSeconds, ref.stats.triangles);
-        reference = std::move(ref.image);
-      }
-      referenceKey = sceneKey;
-    }
-
-    const json variant = runScene(plan, run, false);
-    const SceneOverrides ov = runOverrides(plan, run);
-    // One-off costs are kept out of the rows: normal mapping's map is baked once per height
-    // and cached on disk, and a texture's first use reads it and builds its MIP levels. A
-    // tiny untimed render per method and scene variant pays them before the timed run.
-    if (warmed.insert(run.warmUpKey(plan)).second) {
-      SceneOverrides tiny = ov;
-      tiny.width = 32;
-      tiny.height = 32;
-      tiny.spp = 1;
-      if (renderVariant(scene, variant, tiny, key + " warm-up", cmd).stats.partial) {
+  try {
+    for (size_t runIndex = 0; runIndex < plan.runs.size(); ++runIndex) {
+      if (!mine[runIndex]) continue;
+      const StudyRun& run = plan.runs[runIndex];
+      const std::string key = run.key(plan), sceneKey = run.sceneKey(plan);
+      const StudyScene& scene = plan.scenes[run.scene];
+      if (results.done(key)) continue;
+      if (stopRequested()) {
         interrupted = true;
         break;
       }
+
+      // The reference of this scene variant: rendered once, kept on disk for resumes.
+      if (referenceKey != sceneKey) {
+        const fs::path refPath = dir / "references" / (sceneKey + ".exr");
+        if (fs::exists(refPath, ec)) {
+          reference = readImage(refPath.string());
+        } else {
+          if (!cmd.quiet)
+            std::fprintf(stderr, "relief: reference %s (%s, %d spp)...\n", sceneKey.c_str(),
+                         plan.reference.method.c_str(), plan.reference.spp);
+          Rendered ref = renderVariant(scene, runScene(plan, run, true),
+                                       referenceOverrides(plan, run), "reference " + sceneKey, cmd);
+          if (ref.stats.partial) {
+            interrupted = true;
+            break;
+          }
+          writeImage(ref.image, refPath.string());
+          writeImage(ref.image, (dir / "references" / (sceneKey + ".png")).string());
+          if (!cmd.quiet)
+            std::fprintf(stderr, "relief: reference %s: %.2f s, %zu triangles\n", sceneKey.c_str(),
+                         ref.totalSeconds, ref.stats.triangles);
+          reference = std::move(ref.image);
+        }
+        referenceKey = sceneKey;
+      }
+
+      const json variant = runScene(plan, run, false);
+      const SceneOverrides ov = runOverrides(plan, run);
+      // One-off costs are kept out of the rows: normal mapping's map is baked once per height
+      // and cached on disk, and a texture's first use reads it and builds its MIP levels. A
+      // tiny untimed render per method and scene variant pays them before the timed run.
+      if (warmed.insert(run.warmUpKey(plan)).second) {
+        SceneOverrides tiny = ov;
+        tiny.width = 32;
+        tiny.height = 32;
+        tiny.spp = 1;
+        if (renderVariant(scene, variant, tiny, key + " warm-up", cmd).stats.partial) {
+          interrupted = true;
+          break;
+        }
+      }
+      Rendered r = renderVariant(scene, variant, ov, key, cmd);
+      if (r.stats.partial) {
+        interrupted = true;
+        break;
+      }
+      const std::string image = "renders/" + key + ".png";
+      writeImage(r.image, (dir / "renders" / (key + ".exr")).string());
+      writeImage(r.image, (dir / image).string());
+      const ImageErrors e = compareImages(reference, r.image);
+      const double rays = double(r.stats.rays.total());
+      std::map<std::string, std::string> row = {
+          {"key", key},
+          {"method", run.method},
+          {"spp", std::to_string(run.spp)},
+          // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
+          // chart and the time-error curves need it. Other methods leave it empty.
+          {"dicing_rate",
+           reliefDicesGeometry(parseReliefMethod(run.method)) ? num(r.dicingRate) : ""},
+          {"step", opt(run.step)},
+          {"amplitude", opt(run.amplitude)},
+          {"elevation_deg", opt(run.elevationDeg)},
+          {"frequency", opt(run.frequency)},
+          {"resolution", run.resolution.value_or("")},
+          {"width", std::to_string(r.image.width)},
+          {"height", std::to_string(r.image.height)},
+          {"integrator", ov.integrator.value_or("")},
+          {"seed", ov.seed ? std::to_string(*ov.seed) : ""},
+          {"render_s", num(r.stats.renderSeconds)},
+          {"total_s", num(r.totalSeconds)},
+          {"rays_per_s", num(r.stats.renderSeconds > 0 ? rays / r.stats.renderSeconds : 0)},
+          {"triangles", std::to_string(r.stats.triangles)},
+          {"dicing_s", num(r.stats.dicing.seconds)},
+          {"bvh_s", num(r.stats.bvhSeconds)},
+          {"peak_memory_bytes", std::to_string(r.memoryBytes)},
+          {"process_peak_rss_bytes", std::to_string(peakMemoryBytes())},
+          {"rmse", num(e.rmse)},
+          {"relmse", num(e.relmse)},
+          {"flip", num(e.flip)},
+          {"psnr", num(e.psnr)},
+          {"silhouette_pixels", std::to_string(e.silhouettePixels)},
+          {"silhouette_iou", num(e.silhouetteIou)},
+          {"interior_rmse", num(e.interiorRmse)},
+          {"interior_pixels", std::to_string(e.interiorPixels)},
+          {"image", image},
+          {"scene", scene.name},
+          {"fix", run.fix.value_or("")},
+          {"black_pixels", std::to_string(e.blackPixels)},
+          {"nan_pixels", std::to_string(e.nanPixels)},
+          {"energy", num(e.energy)},
+          {"coverage_pixels", std::to_string(e.coveragePixels)},
+          {"coverage_iou", num(e.coverageIou)}};
+      std::vector<std::string> cells;
+      for (const auto& column : kColumns) cells.push_back(row.at(column));
+      results.append(cells);
+      ++rendered;
+      if (!cmd.quiet) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count();
+        const double eta = elapsed / double(rendered) * double(todo - rendered);
+        std::fprintf(stderr,
+                     "relief: [%zu/%zu] %-44s %6.2f s  RMSE %.4f  IoU %.4f  elapsed %s  ETA %s\n",
+                     rendered, todo, key.c_str(), r.totalSeconds, e.rmse, e.silhouetteIou,
+                     duration(elapsed).c_str(), duration(eta).c_str());
+      }
     }
-    Rendered r = renderVariant(scene, variant, ov, key, cmd);
-    if (r.stats.partial) {
-      interrupted = true;
-      break;
-    }
-    const std::string image = "renders/" + key + ".png";
-    writeImage(r.image, (dir / "renders" / (key + ".exr")).string());
-    writeImage(r.image, (dir / image).string());
-    const ImageErrors e = compareImages(reference, r.image);
-    const double rays = double(r.stats.rays.total());
-    std::map<std::string, std::string> row = {
-        {"key", key},
-        {"method", run.method},
-        {"spp", std::to_string(run.spp)},
-        // A displacement (or hybrid) row always says its dicing rate (swept or not): the dicing
-        // chart and the time-error curves need it. Other methods leave it empty.
-        {"dicing_rate",
-         reliefDicesGeometry(parseReliefMethod(run.method)) ? num(r.dicingRate) : ""},
-        {"step", opt(run.step)},
-        {"amplitude", opt(run.amplitude)},
-        {"elevation_deg", opt(run.elevationDeg)},
-        {"frequency", opt(run.frequency)},
-        {"resolution", run.resolution.value_or("")},
-        {"width", std::to_string(r.image.width)},
-        {"height", std::to_string(r.image.height)},
-        {"integrator", ov.integrator.value_or("")},
-        {"seed", ov.seed ? std::to_string(*ov.seed) : ""},
-        {"render_s", num(r.stats.renderSeconds)},
-        {"total_s", num(r.totalSeconds)},
-        {"rays_per_s", num(r.stats.renderSeconds > 0 ? rays / r.stats.renderSeconds : 0)},
-        {"triangles", std::to_string(r.stats.triangles)},
-        {"dicing_s", num(r.stats.dicing.seconds)},
-        {"bvh_s", num(r.stats.bvhSeconds)},
-        {"peak_memory_bytes", std::to_string(r.memoryBytes)},
-        {"process_peak_rss_bytes", std::to_string(peakMemoryBytes())},
-        {"rmse", num(e.rmse)},
-        {"relmse", num(e.relmse)},
-        {"flip", num(e.flip)},
-        {"psnr", num(e.psnr)},
-        {"silhouette_pixels", std::to_string(e.silhouettePixels)},
-        {"silhouette_iou", num(e.silhouetteIou)},
-        {"interior_rmse", num(e.interiorRmse)},
-        {"interior_pixels", std::to_string(e.interiorPixels)},
-        {"image", image},
-        {"scene", scene.name},
-        {"fix", run.fix.value_or("")},
-        {"black_pixels", std::to_string(e.blackPixels)},
-        {"nan_pixels", std::to_string(e.nanPixels)},
-        {"energy", num(e.energy)},
-        {"coverage_pixels", std::to_string(e.coveragePixels)},
-        {"coverage_iou", num(e.coverageIou)}};
-    std::vector<std::string> cells;
-    for (const auto& column : kColumns) cells.push_back(row.at(column));
-    results.append(cells);
-    ++rendered;
-    if (!cmd.quiet) {
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - studyStart).count();
-      const double eta = elapsed / double(rendered) * double(todo - rendered);
-      std::fprintf(stderr,
-                   "relief: [%zu/%zu] %-44s %6.2f s  RMSE %.4f  IoU %.4f  elapsed %s  ETA %s\n",
-                   rendered, todo, key.c_str(), r.totalSeconds, e.rmse, e.silhouetteIou,
-                   duration(elapsed).c_str(), duration(eta).c_str());
-    }
+  } catch (const Interrupted&) {
+    interrupted = true;  // in a run's set-up (dicing, baking, the BVH): its row is not written
   }
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
 
   if (shard.active()) {
     if (interrupted) {
@@ -518,6 +570,7 @@ int mergeStudy(const StudyCommand& cmd) {
   std::error_code ec;
   if (!fs::exists(fingerprintPath, ec))
     throw InputError(dir.string() + ": not a study folder (no study.json)");
+  const OutputLock lock((dir / ".relief.lock").string(), dir.string());
   const json info = readSceneJson(fingerprintPath);
   const StudyPlan plan = loadStudy(info.value("study", ""), info.value("quick", false));
   checkOrWriteFingerprint(plan, dir);
