@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
@@ -141,7 +142,7 @@ std::string ProcessResult::describe() const {
   return s.str();
 }
 
-ReliefProcess::ReliefProcess(const std::vector<std::string>& args) {
+ReliefProcess::ReliefProcess(const std::vector<std::string>& args, long long fileSizeLimit) {
   // Everything the child needs is prepared before fork(): after it, only async-signal-safe
   // calls (open, dup2, execv, _exit) are allowed in a multithreaded parent.
   std::vector<std::string> words;
@@ -167,6 +168,11 @@ ReliefProcess::ReliefProcess(const std::vector<std::string>& args) {
     sigprocmask(SIG_SETMASK, &none, nullptr);
     signal(SIGTERM, SIG_DFL);
     signal(SIGINT, SIG_DFL);
+    if (fileSizeLimit >= 0) {
+      const struct rlimit limit = {rlim_t(fileSizeLimit), rlim_t(fileSizeLimit)};
+      if (setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(125);
+      signal(SIGXFSZ, SIG_IGN);  // ignored stays ignored across execv
+    }
     execv(argv[0], argv.data());
     _exit(127);
   }
@@ -239,6 +245,12 @@ ProcessResult ReliefProcess::wait(double timeoutSeconds) {
 
 ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeconds) {
   ReliefProcess process(args);
+  return process.wait(timeoutSeconds);
+}
+
+ProcessResult runReliefWithFileSizeLimit(const std::vector<std::string>& args, long long bytes,
+                                         double timeoutSeconds) {
+  ReliefProcess process(args, bytes);
   return process.wait(timeoutSeconds);
 }
 

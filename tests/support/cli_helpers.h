@@ -81,7 +81,10 @@ struct ProcessResult {
 // still running, so a failing test leaves nothing behind.
 class ReliefProcess {
  public:
-  explicit ReliefProcess(const std::vector<std::string>& args);
+  // fileSizeLimit >= 0: the child runs under RLIMIT_FSIZE of that many bytes with SIGXFSZ
+  // ignored, so a write() past it fails with EFBIG, as on a full disk (no root, no mounts).
+  // Its captured stdout/stderr count too: keep the limit above what it prints.
+  explicit ReliefProcess(const std::vector<std::string>& args, long long fileSizeLimit = -1);
   ~ReliefProcess();
   ReliefProcess(const ReliefProcess&) = delete;
   ReliefProcess& operator=(const ReliefProcess&) = delete;
@@ -106,6 +109,9 @@ class ReliefProcess {
 
 // Runs `relief args...` to completion (killed after timeoutSeconds).
 ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeconds = 60);
+// The same on a "full disk": no file may grow beyond `bytes` (see ReliefProcess).
+ProcessResult runReliefWithFileSizeLimit(const std::vector<std::string>& args, long long bytes,
+                                         double timeoutSeconds = 60);
 
 // ---------------------------------------------------------------------------------------
 // glTF files, written with tinygltf's writer.

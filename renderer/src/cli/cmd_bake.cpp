@@ -13,6 +13,7 @@
 
 #include "bake/baker.h"
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "relief/normalmap_from_height.h"
 #include "render/image_io.h"
@@ -48,9 +49,7 @@ void checkImagePath(const std::string& flag, const std::string& path) {
 // clamped to [0, 1]. Written to a temporary file and renamed.
 void writeGray(const std::string& path, int width, int height, const std::vector<float>& values,
                int bits, const std::map<std::string, std::string>& metadata = {}) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw InputError(path + ": cannot create an image writer: " + OIIO::geterror());
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
     const bool asFloat = lowerExtension(path) == ".exr";
     const OIIO::TypeDesc type =
         asFloat ? OIIO::TypeFloat : (bits == 16 ? OIIO::TypeUInt16 : OIIO::TypeUInt8);
@@ -59,9 +58,9 @@ void writeGray(const std::string& path, int width, int height, const std::vector
     spec.attribute("oiio:ColorSpace", "linear");
     if (asFloat) spec.attribute("compression", "zip");
     for (const auto& [k, v] : metadata) spec.attribute(k, v);
-    bool ok = out->open(tmp, spec);
+    bool ok = out.open(name, spec);
     if (ok && asFloat) {
-      ok = out->write_image(OIIO::TypeFloat, values.data());
+      ok = out.write_image(OIIO::TypeFloat, values.data());
     } else if (ok) {
       const float maxCode = bits == 16 ? 65535.0f : 255.0f;
       std::vector<uint16_t> q16(values.size());
@@ -71,10 +70,10 @@ void writeGray(const std::string& path, int width, int height, const std::vector
         q16[i] = uint16_t(std::lround(v * maxCode));
         q8[i] = uint8_t(std::lround(v * maxCode));
       }
-      ok = bits == 16 ? out->write_image(OIIO::TypeUInt16, q16.data())
-                      : out->write_image(OIIO::TypeUInt8, q8.data());
+      ok = bits == 16 ? out.write_image(OIIO::TypeUInt16, q16.data())
+                      : out.write_image(OIIO::TypeUInt8, q8.data());
     }
-    if (!ok || !out->close()) throw InputError(path + ": cannot write: " + out->geterror());
+    return ok && out.close();
   });
 }
 
@@ -140,6 +139,8 @@ int runBake(BakeCommand& cmd) {
   }
   try {
     writeNormalMap(normals, cmd.output, cmd.bits);
+  } catch (const WriteError&) {
+    throw;  // disk full and the like: not bad input
   } catch (const std::runtime_error& e) {
     throw InputError(cmd.output + ": " + e.what());
   }
@@ -192,11 +193,7 @@ int runBake(BakeCommand& cmd) {
     j["load_s"] = loadSeconds;
     j["wall_s"] = wall;
     j["threads"] = o.threads;
-    writeAtomically(cmd.statsPath, [&](const std::string& tmp) {
-      std::ofstream out(tmp);
-      out << j.dump(2) << "\n";
-      if (!out) throw InputError(cmd.statsPath + ": cannot write");
-    });
+    writeFileAtomically(cmd.statsPath, j.dump(2) + "\n");
   }
   if (r.trianglesOutsideUnitSquare)
     warnOnce(std::to_string(r.trianglesOutsideUnitSquare) +

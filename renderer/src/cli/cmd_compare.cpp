@@ -13,6 +13,7 @@
 #include "compare/flip.h"
 #include "compare/metrics.h"
 #include "compare/still.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
@@ -241,11 +242,7 @@ int runCompare(const CompareCommand& cmd) {
         memoryAndDicingKeys(run.memory, run.stats.dicing, run.dices));
   }
   const std::string jsonPath = (fs::path(cmd.outDir) / "compare.json").string();
-  writeAtomically(jsonPath, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(jsonPath + ": cannot write");
-  });
+  writeFileAtomically(jsonPath, j.dump(2) + "\n");
 
   // The still: reference last, so the eye reads from the fakes to the truth.
   std::vector<StillColumn> columns;

@@ -21,6 +21,7 @@
 
 #include "cli/commands.h"
 #include "cli/shards.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "regress/reference.h"
 #include "regress/report.h"
@@ -289,11 +290,7 @@ int runRegress(RegressCommand cmd) {
     for (const auto& r : results) j["cases"].push_back(caseResultToJson(r));
     const fs::path file = fs::path(cmd.outDir) / "shards" / ("results-" + shard.tag() + ".json");
     fs::create_directories(file.parent_path(), ec);
-    writeAtomically(file.string(), [&](const std::string& tmp) {
-      std::ofstream out(tmp);
-      out << j.dump(1) << "\n";
-      if (!out) throw InputError(file.string() + ": cannot write");
-    });
+    writeFileAtomically(file.string(), j.dump(1) + "\n");
     markShardDone(cmd.outDir, shard);
     int failed = 0;
     for (const auto& r : results) failed += !r.passed;

@@ -9,6 +9,7 @@
 
 #include "cli/commands.h"
 #include "cli/shards.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 #include "render/partial_image.h"
@@ -36,11 +37,7 @@ struct RenderCommand {
 int submitRender(const RenderCommand& cmd);
 
 void writeJson(const std::string& path, const nlohmann::json& j) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write");
-  });
+  writeFileAtomically(path, j.dump(2) + "\n");
 }
 
 int runRender(const RenderCommand& cmd) {

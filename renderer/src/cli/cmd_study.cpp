@@ -24,6 +24,7 @@
 #include "cli/commands.h"
 #include "cli/shards.h"
 #include "compare/metrics.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
@@ -203,11 +204,7 @@ void writeResultsJson(const StudyPlan& plan, const ResultsFile& results, const f
            {"dicing_rate", plan.reference.dicingRate}}},
          {"runs", rows}};
   const std::string path = (dir / "results.json").string();
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write");
-  });
+  writeFileAtomically(path, j.dump(2) + "\n");
 }
 
 // study.json records the settings; a folder holding another study's rows is refused.
@@ -234,11 +231,7 @@ void checkOrWriteFingerprint(const StudyPlan& plan, const fs::path& dir) {
                        "); use another output folder");
     return;
   }
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << mine.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write");
-  });
+  writeFileAtomically(path, mine.dump(2) + "\n");
 }
 
 struct Rendered {
@@ -536,11 +529,7 @@ int mergeStudy(const StudyCommand& cmd) {
     text += joinCsv(it->second);
   }
   const std::string csv = (dir / "results.csv").string();
-  writeAtomically(csv, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw InputError(csv + ": cannot write");
-  });
+  writeFileAtomically(csv, text);
   ResultsFile merged(csv);
   writeResultsJson(plan, merged, dir);
   if (!cmd.quiet)

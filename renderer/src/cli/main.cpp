@@ -1,5 +1,6 @@
 // relief — when does faked relief hold up, and when do you need true displacement?
-// Exit status: 0 success, 2 bad input or usage, 1 internal failure.
+// Exit status: 0 success, 2 bad input or usage, 1 an output that cannot be written or an
+// internal failure.
 #include <cstdio>
 #include <map>
 
@@ -47,6 +48,9 @@ int main(int argc, char** argv) {
   } catch (const relief::InputError& e) {
     std::fprintf(stderr, "relief: error: %s\n", e.what());
     return 2;
+  } catch (const relief::WriteError& e) {
+    std::fprintf(stderr, "relief: error: %s\n", e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "relief: internal error: %s\n", e.what());
     return 1;

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 
@@ -33,11 +34,7 @@ std::string readText(const fs::path& p) {
 }
 
 void writeText(const fs::path& p, const std::string& text) {
-  writeAtomically(p.string(), [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << text;
-    if (!out) throw InputError(p.string() + ": cannot write");
-  });
+  writeFileAtomically(p.string(), text);
 }
 
 struct Captured {

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "compare/metrics.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 
@@ -137,11 +138,12 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
   text(bx + barInner + 4, row1 + h / 2 + 5, "0.5", 14, grey);
   text(bx + barInner + 4, row1 + h, "0", 14, grey);
 
-  writeAtomically(path, [&](const std::string& tmp) {
-    OIIO::ImageBuf out;
-    OIIO::ImageBufAlgo::clamp(out, canvas, 0.0f, 1.0f);
-    if (!out.write(tmp, OIIO::TypeDesc::UINT8))
-      throw InputError(path + ": cannot write: " + out.geterror());
+  OIIO::ImageBuf clamped;
+  OIIO::ImageBufAlgo::clamp(clamped, canvas, 0.0f, 1.0f);
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
+    OIIO::ImageSpec spec = clamped.spec();
+    spec.set_format(OIIO::TypeDesc::UINT8);
+    return out.open(name, spec) && clamped.write(&out) && out.close();
   });
 }
 

@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 
@@ -257,10 +258,7 @@ void writeReference(const std::string& dir, const std::string& caseName, const R
     }
     writeImage(mean, tmp.mean, half);
     writeImage(variance, tmp.variance, half);
-    std::ofstream out(tmp.info);
-    out << ref.info.dump(2) << "\n";
-    out.close();
-    if (!out) throw InputError(tmp.info + ": cannot write");
+    writeFileAtomically(tmp.info, ref.info.dump(2) + "\n");
   } catch (...) {
     for (const auto& p : {tmp.mean, tmp.variance, tmp.info}) fs::remove(p, ec);
     throw;
@@ -269,7 +267,10 @@ void writeReference(const std::string& dir, const std::string& caseName, const R
        {std::pair{tmp.mean, paths.mean}, std::pair{tmp.variance, paths.variance},
         std::pair{tmp.info, paths.info}}) {
     fs::rename(from, to, ec);
-    if (ec) throw InputError(to + ": cannot replace the file: " + ec.message());
+    if (ec) {
+      for (const auto& p : {tmp.mean, tmp.variance, tmp.info}) fs::remove(p, ec);
+      throw InputError(to + ": cannot replace the file: " + ec.message());
+    }
   }
 }
 

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "compare/metrics.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 
@@ -59,13 +60,10 @@ std::string escapeXml(const std::string& s) {
 }
 
 void writePng(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw InputError(path + ": cannot create a PNG writer");
-    OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
-    if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()) ||
-        !out->close())
-      throw InputError(path + ": cannot write: " + out->geterror());
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
+    const OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
+    return out.open(name, spec) && out.write_image(OIIO::TypeDesc::UINT8, rgb.data()) &&
+           out.close();
   });
 }
 
@@ -569,18 +567,10 @@ json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results) {
 }
 
 void writeReports(const RunInfo& run, const std::vector<CaseResult>& results) {
-  auto writeText = [](const std::string& path, const std::string& text) {
-    writeAtomically(path, [&](const std::string& tmp) {
-      std::ofstream out(tmp, std::ios::binary);
-      out << text;
-      out.close();
-      if (!out) throw InputError(path + ": cannot write");
-    });
-  };
   const fs::path dir(run.outputDir);
-  writeText((dir / "report.html").string(), htmlReport(run, results));
-  writeText((dir / "junit.xml").string(), junitXml(run, results));
-  writeText((dir / "results.json").string(), resultsJson(run, results).dump(2) + "\n");
+  writeFileAtomically((dir / "report.html").string(), htmlReport(run, results));
+  writeFileAtomically((dir / "junit.xml").string(), junitXml(run, results));
+  writeFileAtomically((dir / "results.json").string(), resultsJson(run, results).dump(2) + "\n");
 }
 
 }  // namespace relief::regress

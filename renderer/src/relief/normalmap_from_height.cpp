@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "render/image_io.h"
 #include "textures/textures.h"
 
 namespace relief {
@@ -96,39 +98,28 @@ void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int 
   if (!normals.get_pixels(rgb, OIIO::TypeFloat, values.data()))
     throw std::runtime_error("writeNormalMap: " + normals.geterror());
 
-  const std::string tmp = temporarySibling(path);
-  auto output = OIIO::ImageOutput::create(tmp);
-  if (!output) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
   const bool asFloat = isFloatFormat(path);
   const OIIO::TypeDesc type =
       asFloat ? OIIO::TypeFloat : (bits == 8 ? OIIO::TypeUInt8 : OIIO::TypeUInt16);
   OIIO::ImageSpec spec(w, h, 3, type);
   // Normals are data: stop viewers and readers from treating the file as sRGB colour.
   spec.attribute("oiio:ColorSpace", "linear");
-  bool ok = output->open(tmp, spec);
-  if (ok) {
-    if (asFloat) {
-      ok = output->write_image(OIIO::TypeFloat, values.data());
-    } else if (bits == 8) {
-      const auto q = quantise<uint8_t>(values, 255.0f);
-      ok = output->write_image(OIIO::TypeUInt8, q.data());
-    } else {
-      const auto q = quantise<uint16_t>(values, 65535.0f);
-      ok = output->write_image(OIIO::TypeUInt16, q.data());
-    }
-    ok = output->close() && ok;
+  // The pixels as the file stores them.
+  std::vector<unsigned char> stored;
+  if (asFloat) {
+    stored.resize(values.size() * sizeof(float));
+    std::memcpy(stored.data(), values.data(), stored.size());
+  } else if (bits == 8) {
+    const auto q = quantise<uint8_t>(values, 255.0f);
+    stored.assign(q.begin(), q.end());
+  } else {
+    const auto q = quantise<uint16_t>(values, 65535.0f);
+    stored.resize(q.size() * sizeof(uint16_t));
+    std::memcpy(stored.data(), q.data(), stored.size());
   }
-  std::error_code ec;
-  if (!ok) {
-    const std::string err = output->geterror();
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + path + "': " + err);
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + path + "': rename failed: " + ec.message());
-  }
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
+    return out.open(name, spec) && out.write_image(type, stored.data()) && out.close();
+  });
 }
 
 OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heightPx) {

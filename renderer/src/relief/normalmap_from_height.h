@@ -48,9 +48,10 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
 
 // Writes encoded normals (3 channels, values in [0,1]) to `path`; the format comes from the
 // extension. bits = 8 or 16 quantise as round((2^bits − 1)·c) (PNG, TIFF); a float format
-// (.exr, .hdr) stores the values as floats whatever `bits` is. Written to a temporary file in
-// the same folder and renamed, so readers never see a half-written map. Throws
-// std::runtime_error on I/O failure.
+// (.exr, .hdr) stores the values as floats whatever `bits` is. Written atomically
+// (writeEncodedImage): readers never see a half-written map, and a failed write leaves the old
+// file. Throws WriteError when writing fails, InputError for an unknown format or a missing
+// folder.
 void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits);
 
 // Samples h (scene units) at cell centres of a W×H grid: pixel (x, y), y counting rows from

@@ -1,13 +1,17 @@
 #include "render/image_io.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <random>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace fs = std::filesystem;
@@ -21,25 +25,47 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-void writeAtomically(const std::string& path,
-                     const std::function<void(const std::string&)>& write) {
+void writeEncodedImage(
+    const std::string& path,
+    const std::function<bool(OIIO::ImageOutput& out, const std::string& name)>& encode) {
+  std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(path);
+  if (!out) throw InputError(path + ": cannot create an image writer: " + OIIO::geterror());
+  if (out->supports("ioproxy")) {
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput memory(bytes);
+    if (!out->set_ioproxy(&memory) || !encode(*out, path))
+      throw WriteError(path + ": cannot encode the image: " + out->geterror());
+    out.reset();  // the encoder is done with `bytes`
+    writeFileAtomically(path, {reinterpret_cast<const char*>(bytes.data()), bytes.size()});
+    return;
+  }
+  // No IOProxy: the library writes a temporary file, which must read back whole before it
+  // replaces anything (the library may not report a short write).
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw InputError(path + ": folder '" + dir.string() + "' does not exist");
-  char host[64] = "";
-  gethostname(host, sizeof host - 1);
-  std::random_device random;
-  const fs::path tmp =
-      dir / ("." + target.stem().string() + ".tmp-" + host + "-" + std::to_string(getpid()) + "-" +
-             std::to_string(random()) + target.extension().string());
-  try {
-    write(tmp.string());
-  } catch (...) {
+  const std::string tmp = temporaryNameBeside(path);
+  auto fail = [&](const std::string& why) {
     fs::remove(tmp, ec);
-    throw;
+    throw WriteError(path + ": cannot write (" + why +
+                     "); the existing file, if any, is unchanged");
+  };
+  std::unique_ptr<OIIO::ImageOutput> file = OIIO::ImageOutput::create(tmp);
+  if (!file || !encode(*file, tmp)) fail(file ? file->geterror() : OIIO::geterror());
+  file.reset();
+  {
+    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(tmp);
+    std::vector<float> pixels;
+    if (in) pixels.resize(in->spec().image_pixels() * size_t(in->spec().nchannels));
+    if (!in || !in->read_image(0, 0, 0, in->spec().nchannels, OIIO::TypeFloat, pixels.data()))
+      fail("it does not read back whole: " + (in ? in->geterror() : OIIO::geterror()));
   }
+  const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) fail(std::string("cannot reopen it: ") + std::strerror(errno));
+  const bool synced = ::fsync(fd) == 0 || errno == EINVAL;
+  if (::close(fd) != 0 || !synced) fail(std::string("fsync: ") + std::strerror(errno));
   fs::rename(tmp, target, ec);
   if (ec) {
     fs::remove(tmp, ec);
@@ -53,9 +79,7 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
   const bool ldr = ext == ".png" || ext == ".jpg" || ext == ".jpeg";
   if (!hdr && !ldr)
     throw InputError(path + ": unknown output format '" + ext + "' (use .exr, .png or .jpg)");
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(tmp);
-    if (!out) throw InputError(path + ": cannot create an image writer: " + OIIO::geterror());
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
     const int w = image.width, h = image.height;
     const size_t nc = image.channels.size();
     if (hdr) {
@@ -76,8 +100,8 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
       spec.z_channel = image.channelIndex("Z");
       spec.attribute("compression", "zip");
       for (const auto& [k, v] : image.metadata) spec.attribute(k, v);
-      if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()))
-        throw InputError(path + ": cannot write: " + out->geterror());
+      if (!out.open(name, spec) || !out.write_image(OIIO::TypeDesc::FLOAT, image.pixels.data()))
+        return false;
     } else {
       const int r = std::max(0, image.channelIndex("R"));
       const int g = image.channelIndex("G") >= 0 ? image.channelIndex("G") : r;
@@ -95,10 +119,10 @@ void writeImage(const Image& image, const std::string& path, const WriteOptions&
       OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::UINT8);
       spec.attribute("oiio:ColorSpace", "sRGB");
       for (const auto& [k, v] : image.metadata) spec.attribute(k, v);
-      if (!out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::UINT8, rgb.data()))
-        throw InputError(path + ": cannot write: " + out->geterror());
+      if (!out.open(name, spec) || !out.write_image(OIIO::TypeDesc::UINT8, rgb.data()))
+        return false;
     }
-    if (!out->close()) throw InputError(path + ": cannot write: " + out->geterror());
+    return out.close();
   });
 }
 

@@ -1,6 +1,9 @@
-// Writing and reading images with OpenImageIO. Writes go to a temporary file in the same
-// folder and are renamed into place, so an existing output is never left half-written.
+// Writing and reading images with OpenImageIO. Images are encoded in memory and written with
+// writeFileAtomically (core/atomic_file.h): a temporary file in the same folder, every write
+// checked, renamed into place only when complete, so an existing output is never damaged.
 #pragma once
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <functional>
 #include <string>
@@ -28,10 +31,16 @@ Image readImageHeader(const std::string& path);
 // ".exr" for "a/B.EXR": the extension, lower-cased.
 std::string lowerExtension(const std::string& path);
 
-// Writes `write(tmpPath)` then renames tmpPath to `path` (same folder, keeps the extension).
-// The temporary name carries the host, the pid and a random number, so processes on several
-// machines writing into one shared folder never share one.
-void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
+// Every image writer's last step. `encode(out, name)` opens `out` as `name` (with the spec it
+// wants), writes the pixels and closes it, returning false on failure (out->geterror() says
+// why). The format comes from `path`'s extension. The encoder writes into memory (OpenImageIO's
+// IOProxy) and the bytes go through writeFileAtomically; a format without IOProxy support is
+// written to a temporary file, read back in full to prove it complete, then renamed. Throws
+// InputError for an unknown format or a missing folder, WriteError when writing fails (the
+// existing file unchanged, no temporary file left).
+void writeEncodedImage(const std::string& path,
+                       const std::function<bool(OIIO::ImageOutput& out, const std::string& name)>&
+                           encode);
 
 inline float linearToSrgb(float v) {
   v = v <= 0 ? 0 : v;

@@ -23,6 +23,7 @@
 #include <map>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 
 namespace relief {
@@ -633,15 +634,13 @@ class GltfImporter {
   void writeOnce(const fs::path& file, const std::vector<unsigned char>& bytes) const {
     std::error_code ec;
     if (fs::is_regular_file(file, ec) && fs::file_size(file, ec) == bytes.size()) return;
-    // Write then rename, so a concurrent render never opens a half-written image.
-    const fs::path temporary = file.string() + ".tmp" + std::to_string(::getpid());
-    {
-      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-      out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-      if (!out) fail("cannot write the embedded image " + file.string());
+    // Written atomically, so a concurrent render never opens a half-written image.
+    try {
+      const std::string_view view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+      writeFileAtomically(file.string(), view);
+    } catch (const std::exception& e) {
+      fail(std::string("cannot write the embedded image: ") + e.what());
     }
-    fs::rename(temporary, file, ec);
-    if (ec) fail("cannot write the embedded image " + file.string() + ": " + ec.message());
   }
 
   // Mean of the metallicRoughness texture's blue channel (metalness), used only to choose
