@@ -40,6 +40,35 @@ void writeJson(const std::string& path, const nlohmann::json& j) {
   writeFileAtomically(path, j.dump(2) + "\n");
 }
 
+// NAME.partial.EXT beside NAME.EXT: where an interrupted render goes when NAME.EXT holds an
+// image it must not replace.
+std::string partialPathFor(const std::string& output) {
+  const std::filesystem::path p(output);
+  return (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
+}
+
+// Whether the interrupted render `partial` may replace `output`: nothing is there, or a
+// partial image of the same render (relief:partial, the same fingerprint, crop and samples).
+// A complete image, another render's partial or an unreadable file is kept.
+bool partialMayReplace(const std::string& output, const Image& partial) {
+  std::error_code ec;
+  if (!std::filesystem::exists(output, ec)) return true;
+  Image old;
+  try {
+    old = readImageHeader(output);
+  } catch (const InputError&) {
+    return false;
+  }
+  auto meta = [](const Image& image, const char* key) {
+    const auto it = image.metadata.find(key);
+    return it == image.metadata.end() ? std::string() : it->second;
+  };
+  if (meta(old, kMetaPartial) != "1") return false;
+  for (const char* key : {kMetaFingerprint, kMetaCrop, kMetaSamples})
+    if (meta(old, key) != meta(partial, key)) return false;
+  return true;
+}
+
 int runRender(const RenderCommand& cmd) {
   if (cmd.slurm.enabled) return submitRender(cmd);
   // A part (for relief merge): a crop, a band of rows (--tile, a crop the scene's height
@@ -111,15 +140,30 @@ int runRender(const RenderCommand& cmd) {
   std::signal(SIGTERM, SIG_DFL);
   setRenderMetadata(image, scene);
   if (part) setPartMetadata(image, crop, samples);
+  // An interrupted render never replaces a complete image: it goes to NAME.partial.EXT
+  // instead (its --stats likewise), unless NAME.EXT is itself a partial of this render. One
+  // interrupted before any pixel was rendered writes nothing.
+  std::string output = cmd.output, statsPath = cmd.statsPath;
+  if (stats.partial && stats.rays.camera == 0) {
+    std::fprintf(stderr,
+                 "relief: interrupted before any pixel was rendered: nothing written (%s is "
+                 "untouched)\n",
+                 cmd.output.c_str());
+    return 130;
+  }
+  if (stats.partial && !partialMayReplace(cmd.output, image)) {
+    output = partialPathFor(cmd.output);
+    if (!statsPath.empty()) statsPath = partialPathFor(statsPath);
+  }
   WriteOptions wo;
   wo.halfFloat = cmd.half;
-  writeImage(image, cmd.output, wo);
+  writeImage(image, output, wo);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   if (stats.rays.nonFinite)
     warnOnce(std::to_string(stats.rays.nonFinite) +
              " samples had NaN/Inf radiance and were dropped");
-  if (!cmd.statsPath.empty()) {
+  if (!statsPath.empty()) {
     nlohmann::json j;
     j["wall_s"] = wall;
     j["render_s"] = stats.renderSeconds;
@@ -148,12 +192,13 @@ int runRender(const RenderCommand& cmd) {
     j["threads"] = cmd.scene.threads;
     j["nonfinite_samples"] = stats.rays.nonFinite;
     j["partial"] = stats.partial;
-    writeJson(cmd.statsPath, j);
+    writeJson(statsPath, j);
   }
   if (stats.partial) {
+    const std::string kept = output == cmd.output ? "" : "; " + cmd.output + " is kept as it was";
     std::fprintf(stderr,
-                 "relief: interrupted: wrote the partial image %s (marked relief:partial)\n",
-                 cmd.output.c_str());
+                 "relief: interrupted: wrote the partial image %s (marked relief:partial)%s\n",
+                 output.c_str(), kept.c_str());
     return 130;
   }
   // A finished band says so next to the parts: a resubmission skips it, and only it (an
