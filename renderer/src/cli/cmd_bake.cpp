@@ -123,6 +123,30 @@ int runBake(BakeCommand& cmd) {
   } else {
     high = loadScene(cmd.high, plain);
   }
+  {
+    // No output may overwrite an input (LOW, HIGH or a file they read) or another output.
+    std::vector<std::string> inputs = {cmd.low, cmd.high};
+    for (const Scene* s : {&low, &high})
+      if (s->resources) {
+        const std::vector<std::string> files = s->resources->inputFiles();
+        inputs.insert(inputs.end(), files.begin(), files.end());
+      }
+    const std::pair<const char*, const std::string*> outputs[] = {
+        {"-o", &cmd.output},
+        {"--height-map", &cmd.heightMap},
+        {"--ao-map", &cmd.aoMap},
+        {"--miss-mask", &cmd.missMask},
+        {"--stats", &cmd.statsPath}};
+    for (size_t i = 0; i < std::size(outputs); ++i) {
+      const auto& [flag, path] = outputs[i];
+      if (path->empty()) continue;
+      refuseOutputOverInput(*path, inputs, flag);
+      for (size_t k = 0; k < i; ++k)
+        if (!outputs[k].second->empty() && samePath(*path, *outputs[k].second))
+          throw InputError(*path + ": both " + outputs[k].first + " and " + flag +
+                           " would write this file");
+    }
+  }
   const double loadSeconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
 

@@ -176,10 +176,26 @@ int runCompare(const CompareCommand& cmd) {
   if (ec || !fs::is_directory(cmd.outDir))
     throw InputError(cmd.outDir + ": cannot create the output folder");
 
+  // Every file this comparison writes, none of which may be a file a scene reads.
+  std::vector<std::string> outputs = {(fs::path(cmd.outDir) / "compare.json").string(),
+                                      (fs::path(cmd.outDir) / "compare.png").string()};
+  for (const auto& job : jobs)
+    for (const char* ext : {".exr", ".png"})
+      outputs.push_back(
+          (fs::path(cmd.outDir) / ((variants ? fileStem(job.name) : job.name) + ext)).string());
+
   std::vector<MethodRun> runs;
   for (const auto& job : jobs) {
     const auto start = std::chrono::steady_clock::now();
     Scene scene = job.load();
+    {
+      std::vector<std::string> inputs = {cmd.scene.scene};
+      if (scene.resources) {
+        const std::vector<std::string> files = scene.resources->inputFiles();
+        inputs.insert(inputs.end(), files.begin(), files.end());
+      }
+      for (const std::string& out : outputs) refuseOutputOverInput(out, inputs, "-o " + cmd.outDir);
+    }
     RenderOptions ro;
     ro.threads = cmd.scene.threads;
     ro.quiet = cmd.scene.quiet;

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 #include "render/partial_image.h"
@@ -21,6 +22,7 @@ struct MergeCommand {
 int runMerge(const MergeCommand& cmd) {
   if (lowerExtension(cmd.output) != ".exr")
     throw InputError(cmd.output + ": relief merge writes .exr (all channels and the metadata)");
+  refuseOutputOverInput(cmd.output, cmd.parts, "-o");
   // Headers first: every check is made before any pixels are read.
   std::vector<PartInfo> parts;
   for (const auto& file : cmd.parts) {

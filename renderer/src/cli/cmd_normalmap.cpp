@@ -2,6 +2,7 @@
 #include <OpenImageIO/imagebuf.h>
 
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "relief/normalmap_from_height.h"
 
@@ -17,6 +18,7 @@ struct NormalmapCommand {
 };
 
 int runNormalmap(const NormalmapCommand& cmd) {
+  refuseOutputOverInput(cmd.output, {cmd.height}, "-o");
   OIIO::ImageBuf height(cmd.height);
   if (!height.read(0, 0, true, OIIO::TypeDesc::FLOAT))
     throw InputError(cmd.height + ": cannot read height image: " + height.geterror());

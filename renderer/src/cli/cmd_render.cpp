@@ -106,6 +106,16 @@ int runRender(const RenderCommand& cmd) {
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   Scene scene = cmd.scene.load();
+  {
+    // An output over a file the scene reads (its own texture, say) would destroy it.
+    std::vector<std::string> inputs = {scene.path};
+    if (scene.resources) {
+      const std::vector<std::string> files = scene.resources->inputFiles();
+      inputs.insert(inputs.end(), files.begin(), files.end());
+    }
+    refuseOutputOverInput(cmd.output, inputs, "-o");
+    if (!cmd.statsPath.empty()) refuseOutputOverInput(cmd.statsPath, inputs, "--stats");
+  }
   const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
   if (cmd.crop.empty()) crop = {0, 0, width, height};
   if (!cmd.tile.empty()) {

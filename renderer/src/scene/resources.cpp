@@ -16,7 +16,19 @@ SceneResources::~SceneResources() {
   while (!materials_.empty()) materials_.pop_back();
 }
 
+std::vector<std::string> SceneResources::inputFiles() const {
+  std::lock_guard<std::mutex> lock(inputMutex_);
+  return inputFiles_;
+}
+
 std::string SceneResources::resolvePath(const std::string& file) const {
+  const std::string resolved = resolveName(file);
+  std::lock_guard<std::mutex> lock(inputMutex_);
+  inputFiles_.push_back(resolved);
+  return resolved;
+}
+
+std::string SceneResources::resolveName(const std::string& file) const {
   std::filesystem::path p(file);
   if (p.is_absolute()) return p.string();
   const std::filesystem::path own = baseDir_.empty() ? p : std::filesystem::path(baseDir_) / p;

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -40,6 +41,9 @@ class SceneResources final : public ParamContext {
   // Relative names: the scene's folder first, then each search path where the file exists.
   std::string resolvePath(const std::string& file) const;
   void setSearchPaths(std::vector<std::string> paths) { searchPaths_ = std::move(paths); }
+  // Every file resolvePath has resolved (the scene's textures, heights, environment maps and
+  // meshes): the files a render reads, which its outputs must not overwrite.
+  std::vector<std::string> inputFiles() const;
 
   // Memory of the image files the textures and height fields made here have read since the
   // last forgetTextureReads() (normal maps generated from heights included): TextureFile.
@@ -47,8 +51,12 @@ class SceneResources final : public ParamContext {
   void forgetTextureReads() const { relief::forgetTextureReads(textureFiles_); }
 
  private:
+  std::string resolveName(const std::string& file) const;
+
   std::string baseDir_;
   std::vector<std::string> searchPaths_;
+  mutable std::mutex inputMutex_;
+  mutable std::vector<std::string> inputFiles_;
   std::vector<std::unique_ptr<Texture>> textures_;
   std::vector<std::unique_ptr<HeightField>> heights_;
   std::vector<MaterialPtr> materials_;
