@@ -309,14 +309,18 @@ CachedMeshNormalMap cachedMeshNormalMapFor(const Mesh& mesh, const glm::mat4& to
   // One writer per process at a time; across processes the atomic rename keeps readers safe.
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
-  if (fs::exists(file)) return result;
+  std::string why;
+  if (fs::exists(file)) {
+    if (cacheEntryValid(result.path, key, &why)) return result;
+    warnOnce(result.path + ": cached mesh normal map is " + why + "; rebuilding it");
+  }
   const MeshNormalMap map = bakeMeshNormalMap(mesh, toWorld, height, l, kPadding);
   std::vector<float> encoded(map.normals.size() * 3);
   for (size_t i = 0; i < map.normals.size(); ++i)
     for (int c = 0; c < 3; ++c) encoded[3 * i + c] = 0.5f * (map.normals[i][c] + 1.0f);
   OIIO::ImageBuf image(OIIO::ImageSpec(l.width, l.height, 3, OIIO::TypeFloat));
   image.set_pixels(OIIO::ROI(0, l.width, 0, l.height, 0, 1, 0, 3), OIIO::TypeFloat, encoded.data());
-  writeNormalMap(image, result.path, 16);
+  writeNormalMap(image, result.path, 16, key);
   return result;
 }
 

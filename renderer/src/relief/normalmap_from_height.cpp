@@ -86,7 +86,8 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
   return out;
 }
 
-void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits) {
+void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits,
+                    const std::string& cacheKey) {
   const OIIO::ROI roi = normals.roi();
   if (normals.nchannels() < 3) throw std::runtime_error("writeNormalMap: need 3 channels");
   if (bits != 8 && bits != 16) throw std::runtime_error("writeNormalMap: bits must be 8 or 16");
@@ -104,7 +105,7 @@ void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int 
   OIIO::ImageSpec spec(w, h, 3, type);
   // Normals are data: stop viewers and readers from treating the file as sRGB colour.
   spec.attribute("oiio:ColorSpace", "linear");
-  // The pixels as the file stores them.
+  // The pixels as the file stores them (what a cache entry's checksum covers).
   std::vector<unsigned char> stored;
   if (asFloat) {
     stored.resize(values.size() * sizeof(float));
@@ -116,6 +117,10 @@ void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int 
     const auto q = quantise<uint16_t>(values, 65535.0f);
     stored.resize(q.size() * sizeof(uint16_t));
     std::memcpy(stored.data(), q.data(), stored.size());
+  }
+  if (!cacheKey.empty()) {
+    spec.attribute(kMetaCacheKey, hexHash(cacheKey));
+    spec.attribute(kMetaChecksum, pixelChecksum(stored.data(), stored.size()));
   }
   writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
     return out.open(name, spec) && out.write_image(type, stored.data()) && out.close();
@@ -163,9 +168,14 @@ std::string cachedNormalMapFor(const HeightField& height, int resolution, float 
   // One writer per process at a time; across processes the atomic rename keeps readers safe.
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
-  if (fs::exists(file)) return file.string();
+  std::string why;
+  if (fs::exists(file)) {
+    if (cacheEntryValid(file.string(), key, &why)) return file.string();
+    warnOnce(file.string() + ": cached normal map of " + height.describe() + " is " + why +
+             "; rebuilding it");
+  }
   const OIIO::ImageBuf heights = sampleHeightField(height, resolution, resolution);
-  writeNormalMap(normalMapFromHeight(heights, a, wrap), file.string(), 16);
+  writeNormalMap(normalMapFromHeight(heights, a, wrap), file.string(), 16, key);
   return file.string();
 }
 

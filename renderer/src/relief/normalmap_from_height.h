@@ -50,9 +50,11 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
 // extension. bits = 8 or 16 quantise as round((2^bits − 1)·c) (PNG, TIFF); a float format
 // (.exr, .hdr) stores the values as floats whatever `bits` is. Written atomically
 // (writeEncodedImage): readers never see a half-written map, and a failed write leaves the old
-// file. Throws WriteError when writing fails, InputError for an unknown format or a missing
-// folder.
-void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits);
+// file. A non-empty `cacheKey` makes it a cache entry: relief:cache_key and relief:checksum
+// (textures.h, cacheEntryValid). Throws WriteError when writing fails, InputError for an
+// unknown format or a missing folder.
+void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits,
+                    const std::string& cacheKey = "");
 
 // Samples h (scene units) at cell centres of a W×H grid: pixel (x, y), y counting rows from
 // the TOP, holds h(uv = ((x+0.5)/W, (y+0.5)/H)) filtered over one cell — the same layout as a
@@ -63,7 +65,8 @@ OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heigh
 // Renders the normal map of `height` at resolution×resolution with strength `a`
 // (normalMapFromHeight of sampleHeightField; wrap borders when `wrap`) into the cache folder
 // relief/normalmaps/ as a 16-bit PNG named by a hash of the field's identity and the
-// parameters, unless it is already there; returns the file's path.
+// parameters, unless a valid one is already there (cacheEntryValid: a truncated, foreign or
+// altered entry is rebuilt, with a warning); returns the file's path.
 std::string cachedNormalMapFor(const HeightField& height, int resolution, float a,
                                bool wrap = true);
 

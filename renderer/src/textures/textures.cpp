@@ -17,9 +17,11 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <set>
 #include <system_error>
 
 #include "core/error.h"
+#include "render/image_io.h"
 #include "textures/mip_sampler.h"
 
 namespace relief {
@@ -144,13 +146,58 @@ std::string fileVersionKey(const std::string& path) {
          std::to_string(timeError ? 0 : static_cast<long long>(time.time_since_epoch().count()));
 }
 
-std::string temporarySibling(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  const fs::path p(path);
-  // Keep the extension last: OpenImageIO picks the file format from it.
-  const std::string name = "." + p.stem().string() + ".tmp" + std::to_string(getpid()) + "_" +
-                           std::to_string(counter++) + p.extension().string();
-  return (p.parent_path() / name).string();
+std::string pixelChecksum(const void* data, size_t bytes) {
+  uint64_t h = 1469598103934665603ull;
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+bool cacheEntryValid(const std::string& file, const std::string& key, std::string* why) {
+  static std::mutex mutex;
+  static std::set<std::string> valid;  // fileVersionKey of entries checked in this process
+  const std::string version = fileVersionKey(file);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (valid.count(version)) return true;
+  }
+  std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
+  if (!in) {
+    *why = "unreadable (" + OIIO::geterror() + ")";
+    return false;
+  }
+  const OIIO::ImageSpec& spec = in->spec();
+  std::vector<unsigned char> pixels(spec.image_bytes());
+  if (!in->read_image(0, 0, 0, spec.nchannels, spec.format, pixels.data())) {
+    std::string error = in->geterror();
+    std::replace(error.begin(), error.end(), '\n', ' ');  // one warning line
+    *why = "truncated or corrupt (" + error + ")";
+    return false;
+  }
+  const std::string storedKey = spec.get_string_attribute(kMetaCacheKey);
+  const std::string storedSum = spec.get_string_attribute(kMetaChecksum);
+  if (storedKey.empty() || storedSum.empty()) {
+    *why = "no relief:cache_key/relief:checksum (written by an older relief or another program)";
+    return false;
+  }
+  if (storedKey != hexHash(key)) {
+    *why = "made from other settings (relief:cache_key " + storedKey + ", expected " +
+           hexHash(key) + ")";
+    return false;
+  }
+  const std::string sum = pixelChecksum(pixels.data(), pixels.size());
+  if (sum != storedSum) {
+    *why = "its pixels do not match their checksum (" + sum + ", stored " + storedSum + ")";
+    return false;
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  valid.insert(version);
+  return true;
 }
 
 namespace {
@@ -188,7 +235,11 @@ std::string linearisedCopyFor(const std::string& path, const OIIO::ImageSpec& sp
   const std::string dir = reliefCacheDir("textures");
   const std::string out =
       (fs::path(dir) / (fs::path(path).stem().string() + "-" + hexHash(key) + ".exr")).string();
-  if (fs::exists(out)) return out;
+  std::string why;
+  if (fs::exists(out)) {
+    if (cacheEntryValid(out, key, &why)) return out;
+    warnOnce(out + ": cached linear copy of '" + path + "' is " + why + "; rebuilding it");
+  }
 
   OIIO::ImageSpec readConfig;
   readConfig.attribute("oiio:UnassociatedAlpha", 1);  // as the TextureSystem reads it
@@ -204,21 +255,20 @@ std::string linearisedCopyFor(const std::string& path, const OIIO::ImageSpec& sp
   // Half floats keep 8/16-bit sRGB codes to within 2^-11 relative. Scanline (untiled) so the
   // TextureSystem's automip builds the MIP levels from these linear values in memory;
   // ImageBufAlgo::make_texture would store them too but is several times slower to write.
-  src.set_write_format(OIIO::TypeDesc::HALF);
-  src.specmod().attribute("compression", "zip");
-  src.specmod().attribute("oiio:ColorSpace", "linear");
-  const std::string tmp = temporarySibling(out);
-  if (!src.write(tmp)) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error(src.geterror());
-  }
-  std::error_code ec;
-  fs::rename(tmp, out, ec);  // atomic: a concurrent process sees the old or new file whole
-  if (ec) {
-    fs::remove(tmp, ec);
-    if (!fs::exists(out)) throw std::runtime_error("cannot rename " + tmp);
-  }
+  OIIO::ImageBuf halves;
+  if (!halves.copy(src, OIIO::TypeDesc::HALF)) throw std::runtime_error(halves.geterror());
+  std::vector<unsigned char> stored(halves.spec().image_bytes());
+  halves.get_pixels(halves.roi(), OIIO::TypeDesc::HALF, stored.data());
+  OIIO::ImageSpec outSpec = halves.spec();
+  outSpec.attribute("compression", "zip");
+  outSpec.attribute("oiio:ColorSpace", "linear");
+  outSpec.attribute(kMetaCacheKey, hexHash(key));
+  outSpec.attribute(kMetaChecksum, pixelChecksum(stored.data(), stored.size()));
+  // Atomic: a concurrent process sees the old or the new file whole.
+  writeEncodedImage(out, [&](OIIO::ImageOutput& o, const std::string& name) {
+    return o.open(name, outSpec) && o.write_image(OIIO::TypeDesc::HALF, stored.data()) &&
+           o.close();
+  });
   return out;
 }
 

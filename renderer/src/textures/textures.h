@@ -139,8 +139,19 @@ std::string reliefCacheDir(const std::string& sub);
 std::string hexHash(const std::string& text);
 // path + size + mtime: changes whenever the file is rewritten.
 std::string fileVersionKey(const std::string& path);
-// A temporary name next to `path` with the same extension, for write-then-rename.
-std::string temporarySibling(const std::string& path);
+
+// Cache entries (normal maps derived from heights, linear copies of sRGB textures) record
+// what they were made from and a checksum of their pixels, as image metadata.
+inline constexpr char kMetaCacheKey[] = "relief:cache_key";  // hexHash of the entry's key
+inline constexpr char kMetaChecksum[] = "relief:checksum";   // pixelChecksum of the pixels
+// 16 hex digits of a 64-bit FNV-1a hash of the pixels as the file stores them (its own
+// pixel format, e.g. the uint16 codes of a 16-bit PNG).
+std::string pixelChecksum(const void* data, size_t bytes);
+// Whether the cache entry `file` can be used as it is: it decodes whole, its relief:cache_key
+// is hexHash(key) and its relief:checksum matches its pixels. Else false, with `why` saying
+// what is wrong (a truncated or foreign file, other settings, changed pixels). A file found
+// valid once is not read again by this process unless it changes.
+bool cacheEntryValid(const std::string& file, const std::string& key, std::string* why);
 
 // A key that changes whenever the height field's values may change: describe() plus, for
 // image fields, the file's size and mtime. Used to name cached normal maps.
