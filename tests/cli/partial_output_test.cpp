@@ -35,15 +35,26 @@ void renderComplete(const fs::path& out) {
   ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
 }
 
-// Runs `args`, interrupts it with SIGINT once sampling is under way (`afterMs` after the
-// handler is in place; 0 = at once, in set-up), returns what it did.
-ProcessResult interrupt(const std::vector<std::string>& args, int afterMs) {
+// Runs `args`, interrupts it with SIGINT `afterMs` after its handler is in place (0 = at once,
+// in set-up), returns what it did.
+ProcessResult interruptOnce(const std::vector<std::string>& args, int afterMs) {
   ReliefProcess relief(args);
   EXPECT_TRUE(relief.waitForSignalHandler(SIGINT, 60)) << "no SIGINT handler";
   std::this_thread::sleep_for(std::chrono::milliseconds(afterMs));
   EXPECT_TRUE(relief.running()) << "the render ended before it could be interrupted";
   relief.sendSignal(SIGINT);
   return relief.wait(120);
+}
+
+// The same once sampling is under way: on a busy machine set-up can outlast the first wait,
+// and a render stopped before its first pixel writes nothing, so wait longer and run again.
+ProcessResult interrupt(const std::vector<std::string>& args, int afterMs) {
+  ProcessResult r;
+  for (int attempt = 0; attempt < 3; ++attempt, afterMs *= 3) {
+    r = interruptOnce(args, afterMs);
+    if (r.err.find("before any pixel") == std::string::npos) break;
+  }
+  return r;
 }
 
 bool isPartial(const fs::path& file) {
@@ -123,10 +134,10 @@ TEST(PartialOutput, AnInterruptInSetUpWritesNothing) {
   // Displacement diced finely: seconds of set-up before the first tile.
   const std::string scene =
       writeSceneFile(dir / "ball.json", bumpyBallScene(640, 480, 64, "path", 0.06));
-  const ProcessResult r = interrupt({"render", scene, "-o", out.string(), "--relief",
-                                     "displacement", "--dicing-rate", "0.5", "--threads", "2",
-                                     "--quiet", "--stats", (dir / "stats.json").string()},
-                                    0);
+  const ProcessResult r = interruptOnce({"render", scene, "-o", out.string(), "--relief",
+                                         "displacement", "--dicing-rate", "0.5", "--threads",
+                                         "2", "--quiet", "--stats", (dir / "stats.json").string()},
+                                        0);
   ASSERT_TRUE(r.exited) << r.describe();
   EXPECT_EQ(r.exitCode, 130) << r.describe();
   EXPECT_TRUE(readFileBytes(out) == complete);

@@ -25,11 +25,12 @@ TEST(CliSignal, SigtermWritesAPartialImageAndExits130) {
   ReliefProcess relief({"render", sourcePath("scenes/default.json"), "-o", out, "--res", "640x640",
                         "--spp", "256", "--threads", "2", "--quiet", "--stats", stats});
   ASSERT_GT(relief.pid(), 0);
-  // Signal only once relief handles SIGTERM (it installs the handler after loading the
-  // scene), then give it a moment to render some tiles.
+  // Signal only once relief handles SIGTERM (it installs the handler before loading the
+  // scene), then give it time to render some tiles: a render stopped before its first pixel
+  // writes no image at all, and set-up can take a second on a busy machine.
   ASSERT_TRUE(relief.waitForSignalHandler(SIGTERM, 60))
       << "relief never installed a SIGTERM handler";
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  std::this_thread::sleep_for(std::chrono::milliseconds(3000));
   ASSERT_TRUE(relief.running()) << "the render finished before it could be interrupted";
   ASSERT_TRUE(relief.sendSignal(SIGTERM));
   const ProcessResult r = relief.wait(60);
