@@ -13,6 +13,7 @@
 #include "compare/flip.h"
 #include "compare/metrics.h"
 #include "compare/still.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
 #include "render/renderer.h"
@@ -175,10 +176,26 @@ int runCompare(const CompareCommand& cmd) {
   if (ec || !fs::is_directory(cmd.outDir))
     throw InputError(cmd.outDir + ": cannot create the output folder");
 
+  // Every file this comparison writes, none of which may be a file a scene reads.
+  std::vector<std::string> outputs = {(fs::path(cmd.outDir) / "compare.json").string(),
+                                      (fs::path(cmd.outDir) / "compare.png").string()};
+  for (const auto& job : jobs)
+    for (const char* ext : {".exr", ".png"})
+      outputs.push_back(
+          (fs::path(cmd.outDir) / ((variants ? fileStem(job.name) : job.name) + ext)).string());
+
   std::vector<MethodRun> runs;
   for (const auto& job : jobs) {
     const auto start = std::chrono::steady_clock::now();
     Scene scene = job.load();
+    {
+      std::vector<std::string> inputs = {cmd.scene.scene};
+      if (scene.resources) {
+        const std::vector<std::string> files = scene.resources->inputFiles();
+        inputs.insert(inputs.end(), files.begin(), files.end());
+      }
+      for (const std::string& out : outputs) refuseOutputOverInput(out, inputs, "-o " + cmd.outDir);
+    }
     RenderOptions ro;
     ro.threads = cmd.scene.threads;
     ro.quiet = cmd.scene.quiet;
@@ -241,11 +258,7 @@ int runCompare(const CompareCommand& cmd) {
         memoryAndDicingKeys(run.memory, run.stats.dicing, run.dices));
   }
   const std::string jsonPath = (fs::path(cmd.outDir) / "compare.json").string();
-  writeAtomically(jsonPath, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(jsonPath + ": cannot write");
-  });
+  writeFileAtomically(jsonPath, j.dump(2) + "\n");
 
   // The still: reference last, so the eye reads from the fakes to the truth.
   std::vector<StillColumn> columns;

@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "cli/commands.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/stop.h"
 #include "relief/normalmap_from_height.h"
@@ -46,6 +47,7 @@ OIIO::ImageBuf readHeight(const std::string& path) {
 }
 
 int runNormalmap(const NormalmapCommand& cmd) {
+  refuseOutputOverInput(cmd.output, {cmd.height}, "-o");
   const OIIO::ImageBuf height = readHeight(cmd.height);
   if (!std::isfinite(cmd.scale)) throw InputError("--scale must be finite");
   const OIIO::ImageBuf normals = normalMapFromHeight(height, cmd.scale, cmd.border == "wrap");

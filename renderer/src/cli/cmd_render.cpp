@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "cli/shards.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_lock.h"
 #include "core/stop.h"
@@ -31,11 +32,36 @@ struct RenderCommand {
 int submitRender(const RenderCommand& cmd);
 
 void writeJson(const std::string& path, const nlohmann::json& j) {
-  writeAtomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write");
-  });
+  writeFileAtomically(path, j.dump(2) + "\n");
+}
+
+// NAME.partial.EXT beside NAME.EXT: where an interrupted render goes when NAME.EXT holds an
+// image it must not replace.
+std::string partialPathFor(const std::string& output) {
+  const std::filesystem::path p(output);
+  return (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
+}
+
+// Whether the interrupted render `partial` may replace `output`: nothing is there, or a
+// partial image of the same render (relief:partial, the same fingerprint, crop and samples).
+// A complete image, another render's partial or an unreadable file is kept.
+bool partialMayReplace(const std::string& output, const Image& partial) {
+  std::error_code ec;
+  if (!std::filesystem::exists(output, ec)) return true;
+  Image old;
+  try {
+    old = readImageHeader(output);
+  } catch (const InputError&) {
+    return false;
+  }
+  auto meta = [](const Image& image, const char* key) {
+    const auto it = image.metadata.find(key);
+    return it == image.metadata.end() ? std::string() : it->second;
+  };
+  if (meta(old, kMetaPartial) != "1") return false;
+  for (const char* key : {kMetaFingerprint, kMetaCrop, kMetaSamples})
+    if (meta(old, key) != meta(partial, key)) return false;
+  return true;
 }
 
 int runRender(const RenderCommand& cmd) {
@@ -75,6 +101,16 @@ int runRender(const RenderCommand& cmd) {
   const OutputLock lock(lockFileBeside(cmd.output), cmd.output,
                         OutputLock::IfUncreatable::Proceed);
   Scene scene = cmd.scene.load();
+  {
+    // An output over a file the scene reads (its own texture, say) would destroy it.
+    std::vector<std::string> inputs = {scene.path};
+    if (scene.resources) {
+      const std::vector<std::string> files = scene.resources->inputFiles();
+      inputs.insert(inputs.end(), files.begin(), files.end());
+    }
+    refuseOutputOverInput(cmd.output, inputs, "-o");
+    if (!cmd.statsPath.empty()) refuseOutputOverInput(cmd.statsPath, inputs, "--stats");
+  }
   const int width = scene.render.width, height = scene.render.height, spp = scene.render.spp;
   if (cmd.crop.empty()) crop = {0, 0, width, height};
   if (!cmd.tile.empty()) {
@@ -109,15 +145,30 @@ int runRender(const RenderCommand& cmd) {
   const MemoryAccount memory = renderer.memory();
   setRenderMetadata(image, scene);
   if (part) setPartMetadata(image, crop, samples);
+  // An interrupted render never replaces a complete image: it goes to NAME.partial.EXT
+  // instead (its --stats likewise), unless NAME.EXT is itself a partial of this render. One
+  // interrupted before any pixel was rendered writes nothing.
+  std::string output = cmd.output, statsPath = cmd.statsPath;
+  if (stats.partial && stats.rays.camera == 0) {
+    std::fprintf(stderr,
+                 "relief: interrupted before any pixel was rendered: nothing written (%s is "
+                 "untouched)\n",
+                 cmd.output.c_str());
+    return 130;
+  }
+  if (stats.partial && !partialMayReplace(cmd.output, image)) {
+    output = partialPathFor(cmd.output);
+    if (!statsPath.empty()) statsPath = partialPathFor(statsPath);
+  }
   WriteOptions wo;
   wo.halfFloat = cmd.half;
-  writeImage(image, cmd.output, wo);
+  writeImage(image, output, wo);
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
   if (stats.rays.nonFinite)
     warnOnce(std::to_string(stats.rays.nonFinite) +
              " samples had NaN/Inf radiance and were dropped");
-  if (!cmd.statsPath.empty()) {
+  if (!statsPath.empty()) {
     nlohmann::json j;
     j["wall_s"] = wall;
     j["render_s"] = stats.renderSeconds;
@@ -146,12 +197,13 @@ int runRender(const RenderCommand& cmd) {
     j["threads"] = cmd.scene.threads;
     j["nonfinite_samples"] = stats.rays.nonFinite;
     j["partial"] = stats.partial;
-    writeJson(cmd.statsPath, j);
+    writeJson(statsPath, j);
   }
   if (stats.partial) {
+    const std::string kept = output == cmd.output ? "" : "; " + cmd.output + " is kept as it was";
     std::fprintf(stderr,
-                 "relief: interrupted: wrote the partial image %s (marked relief:partial)\n",
-                 cmd.output.c_str());
+                 "relief: interrupted: wrote the partial image %s (marked relief:partial)%s\n",
+                 output.c_str(), kept.c_str());
     return 130;
   }
   // A finished band says so next to the parts: a resubmission skips it, and only it (an

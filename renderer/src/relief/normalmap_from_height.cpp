@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <mutex>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 
 #include "core/error.h"
 #include "core/stop.h"
+#include "render/image_io.h"
 #include "textures/textures.h"
 
 namespace relief {
@@ -86,7 +88,8 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
   return out;
 }
 
-void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits) {
+void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits,
+                    const std::string& cacheKey) {
   const OIIO::ROI roi = normals.roi();
   if (normals.nchannels() < 3) throw std::runtime_error("writeNormalMap: need 3 channels");
   if (bits != 8 && bits != 16) throw std::runtime_error("writeNormalMap: bits must be 8 or 16");
@@ -98,39 +101,32 @@ void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int 
   if (!normals.get_pixels(rgb, OIIO::TypeFloat, values.data()))
     throw std::runtime_error("writeNormalMap: " + normals.geterror());
 
-  const std::string tmp = temporarySibling(path);
-  auto output = OIIO::ImageOutput::create(tmp);
-  if (!output) throw std::runtime_error("cannot write '" + path + "': " + OIIO::geterror());
   const bool asFloat = isFloatFormat(path);
   const OIIO::TypeDesc type =
       asFloat ? OIIO::TypeFloat : (bits == 8 ? OIIO::TypeUInt8 : OIIO::TypeUInt16);
   OIIO::ImageSpec spec(w, h, 3, type);
   // Normals are data: stop viewers and readers from treating the file as sRGB colour.
   spec.attribute("oiio:ColorSpace", "linear");
-  bool ok = output->open(tmp, spec);
-  if (ok) {
-    if (asFloat) {
-      ok = output->write_image(OIIO::TypeFloat, values.data());
-    } else if (bits == 8) {
-      const auto q = quantise<uint8_t>(values, 255.0f);
-      ok = output->write_image(OIIO::TypeUInt8, q.data());
-    } else {
-      const auto q = quantise<uint16_t>(values, 65535.0f);
-      ok = output->write_image(OIIO::TypeUInt16, q.data());
-    }
-    ok = output->close() && ok;
+  // The pixels as the file stores them (what a cache entry's checksum covers).
+  std::vector<unsigned char> stored;
+  if (asFloat) {
+    stored.resize(values.size() * sizeof(float));
+    std::memcpy(stored.data(), values.data(), stored.size());
+  } else if (bits == 8) {
+    const auto q = quantise<uint8_t>(values, 255.0f);
+    stored.assign(q.begin(), q.end());
+  } else {
+    const auto q = quantise<uint16_t>(values, 65535.0f);
+    stored.resize(q.size() * sizeof(uint16_t));
+    std::memcpy(stored.data(), q.data(), stored.size());
   }
-  std::error_code ec;
-  if (!ok) {
-    const std::string err = output->geterror();
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + path + "': " + err);
+  if (!cacheKey.empty()) {
+    spec.attribute(kMetaCacheKey, hexHash(cacheKey));
+    spec.attribute(kMetaChecksum, pixelChecksum(stored.data(), stored.size()));
   }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write '" + path + "': rename failed: " + ec.message());
-  }
+  writeEncodedImage(path, [&](OIIO::ImageOutput& out, const std::string& name) {
+    return out.open(name, spec) && out.write_image(type, stored.data()) && out.close();
+  });
 }
 
 OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heightPx) {
@@ -176,9 +172,14 @@ std::string cachedNormalMapFor(const HeightField& height, int resolution, float 
   // One writer per process at a time; across processes the atomic rename keeps readers safe.
   static std::mutex mutex;
   std::lock_guard<std::mutex> lock(mutex);
-  if (fs::exists(file)) return file.string();
+  std::string why;
+  if (fs::exists(file)) {
+    if (cacheEntryValid(file.string(), key, &why)) return file.string();
+    warnOnce(file.string() + ": cached normal map of " + height.describe() + " is " + why +
+             "; rebuilding it");
+  }
   const OIIO::ImageBuf heights = sampleHeightField(height, resolution, resolution);
-  writeNormalMap(normalMapFromHeight(heights, a, wrap), file.string(), 16);
+  writeNormalMap(normalMapFromHeight(heights, a, wrap), file.string(), 16, key);
   return file.string();
 }
 

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ class SceneResources final : public ParamContext {
   std::string resolvePath(const std::string& file) const;
   void setSearchPaths(std::vector<std::string> paths) { searchPaths_ = std::move(paths); }
   const std::vector<std::string>& searchPaths() const { return searchPaths_; }
+  // Every file resolvePath has resolved (the scene's textures, heights, environment maps and
+  // meshes): the files a render reads, which its outputs must not overwrite.
+  std::vector<std::string> inputFiles() const;
 
   // Memory of the image files the textures and height fields made here have read since the
   // last forgetTextureReads() (normal maps generated from heights included): TextureFile.
@@ -51,8 +55,12 @@ class SceneResources final : public ParamContext {
   void forgetTextureReads() const { relief::forgetTextureReads(textureFiles_); }
 
  private:
+  std::string resolveName(const std::string& file) const;
+
   std::string baseDir_;
   std::vector<std::string> searchPaths_;
+  mutable std::mutex inputMutex_;
+  mutable std::vector<std::string> inputFiles_;
   std::vector<std::unique_ptr<Texture>> textures_;
   std::vector<std::unique_ptr<HeightField>> heights_;
   std::vector<MaterialPtr> materials_;
