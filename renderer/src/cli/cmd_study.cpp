@@ -179,11 +179,7 @@ class ResultsFile {
     // Rewritten once, atomically: results.json and later resumes see each run once.
     std::string clean = joinCsv(kColumns);
     for (const auto& row : rows_) clean += joinCsv(row);
-    writeAtomically(path_, [&](const std::string& tmp) {
-      std::ofstream out(tmp, std::ios::binary);
-      out << clean;
-      if (!out.flush()) throw InputError(path_ + ": cannot write");
-    });
+    writeFileAtomically(path_, clean);
     std::string what;
     if (!malformedLines.empty()) {
       what = std::to_string(malformedLines.size()) + " malformed row" +
