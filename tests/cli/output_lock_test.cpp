@@ -68,5 +68,30 @@ TEST(CliOutputLock, ALockedOutputIsLeftUntouchedAndAFinishedRenderLeavesNoLock) 
   EXPECT_EQ(dir.fileNames(), std::vector<std::string>{"out.png"}) << "no lock or temp file left";
 }
 
+TEST(CliOutputLock, AMergeOntoALockedOutputExitsTwoAndLeavesItUntouched) {
+  TempDir dir("relief-merge-lock");
+  const std::string part = (dir / "part.exr").string();
+  ProcessResult r = runRelief({"render", sourcePath("scenes/default.json"), "-o", part, "--res",
+                               "16x12", "--spp", "1", "--quiet"});
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  const std::string out = (dir / "merged.exr").string();
+  writeTextFile(out, "the previous merge");
+  const fs::path lock = dir / ".merged.exr.lock";
+  const std::string holder = "pid " + std::to_string(getpid()) + "\nhost " + hostName() + "\n";
+  writeTextFile(lock, holder);
+  r = runRelief({"merge", part, "-o", out, "--quiet"});
+  EXPECT_TRUE(r.exited && r.exitCode == 2) << r.describe();
+  EXPECT_NE(r.err.find("pid " + std::to_string(getpid()) + " on host " + hostName()),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(readFileBytes(out), "the previous merge");
+  EXPECT_EQ(readFileBytes(lock), holder);
+
+  fs::remove(lock);
+  r = runRelief({"merge", part, "-o", out, "--quiet"});
+  EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  EXPECT_FALSE(fs::exists(lock)) << "the merge removes its lock";
+}
+
 }  // namespace
 }  // namespace relief::test

@@ -56,5 +56,26 @@ TEST(RegressLock, ALiveHolderRefusesTheRunAndAStaleOneIsTakenOver) {
   EXPECT_FALSE(fs::exists(lock)) << "the run removes its lock";
 }
 
+TEST(RegressLock, AnUpdateLocksTheReferencesFolder) {
+  TempDir dir("relief-regress-update-lock");
+  const std::string suite = writeSceneFile(dir / "suite.json", tinySuite());
+  const fs::path refs = dir / "references", lock = refs / ".relief.lock";
+  fs::create_directories(refs);
+  const std::string live = "pid " + std::to_string(getpid()) + "\nhost " + hostName() + "\n";
+  writeTextFile(lock, live);
+  ProcessResult r = runRelief({"regress", suite, "--update"}, 120);
+  EXPECT_TRUE(r.exited && r.exitCode == 2) << r.describe();
+  EXPECT_NE(r.err.find("pid " + std::to_string(getpid()) + " on host " + hostName()),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(refs), fs::directory_iterator()), 1)
+      << "a refused update writes no reference";
+
+  fs::remove(lock);
+  r = runRelief({"regress", suite, "--update"}, 120);
+  EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  EXPECT_FALSE(fs::exists(lock)) << "the update removes its lock";
+}
+
 }  // namespace
 }  // namespace relief::test

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/output_lock.h"
 #include "render/image_io.h"
 #include "render/partial_image.h"
 
@@ -23,6 +24,8 @@ int runMerge(const MergeCommand& cmd) {
   if (lowerExtension(cmd.output) != ".exr")
     throw InputError(cmd.output + ": relief merge writes .exr (all channels and the metadata)");
   refuseOutputOverInput(cmd.output, cmd.parts, "-o");
+  const OutputLock lock(lockFileBeside(cmd.output), cmd.output,
+                        OutputLock::IfUncreatable::Proceed);
   // Headers first: every check is made before any pixels are read.
   std::vector<PartInfo> parts;
   for (const auto& file : cmd.parts) {

@@ -221,6 +221,8 @@ int runRegress(RegressCommand cmd) {
     fs::create_directories(cmd.refsDir, ec);
     if (!fs::is_directory(cmd.refsDir, ec))
       throw InputError(cmd.refsDir + ": cannot create the references folder");
+    // Two updates at once would each write half of a case's replicas.
+    const OutputLock refsLock((fs::path(cmd.refsDir) / ".relief.lock").string(), cmd.refsDir);
     forEachCase(selected.size(), cmd.jobs, [&](size_t i) {
       const RegressionCase& c = *selected[i];
       std::optional<ReferenceSet> old;
