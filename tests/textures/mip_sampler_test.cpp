@@ -12,6 +12,7 @@
 #include <tuple>
 #include <vector>
 
+#include "core/stop.h"
 #include "support/bsdf_harness.h"
 #include "test_images.h"
 #include "textures/textures.h"
@@ -286,6 +287,27 @@ TEST(MipSampler, CanBeTurnedOff) {
   l.enableFastPath();
   setImageFastPath(true);
   EXPECT_FALSE(l.fastPath);
+}
+
+// A stop request (Ctrl-C: core/stop.h) ends the reading of a texture's levels, which for a
+// big file takes seconds, at the next level; with the request cleared the same file reads.
+TEST(MipSampler, AStopRequestEndsTheLevelRead) {
+  const std::string path = noiseImage("stop.exr", 64, 64, 1);
+  ImageLookup l = ImageLookup::open(path, "test");
+  l.nchannels = 1;
+  l.enableFastPath();
+  float v = -1;
+  requestStop();
+  try {
+    l.lookup(vec2(0.5f), vec2(0.0f), vec2(0.0f), &v);  // builds the pyramid
+    ADD_FAILURE() << "the level read ignored the stop request";
+  } catch (const Interrupted& e) {
+    EXPECT_STREQ(e.what(), "interrupted while reading a texture's MIP levels");
+  }
+  clearStopRequest();
+  l.lookup(vec2(0.5f), vec2(0.0f), vec2(0.0f), &v);
+  ASSERT_NE(l.fastPath->sampler.get(), nullptr) << "a stopped read is tried again";
+  EXPECT_GT(v, 0.0f);
 }
 
 }  // namespace
