@@ -85,7 +85,9 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
     // memory through that callback only: make it the bad_alloc the renderer turns into a
     // message naming the settings to change.
     const RTCError error = rtcGetDeviceError(device_);
-    if (error == RTC_ERROR_CANCELLED || stopRequested()) {
+    // Only a build the monitor cancelled stops here (a stop after its last call is caught by
+    // the next phase's poll), so tests/accel/stop_test.cpp shows the monitor itself works.
+    if (error == RTC_ERROR_CANCELLED) {
       releaseAll();
       throw Interrupted("while building the BVH");
     }
