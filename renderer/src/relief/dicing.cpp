@@ -766,6 +766,11 @@ class Dicer {
     // The serial dicer's order: base triangles from the last to the first, each one's parts
     // depth first. A window of pieces is diced in parallel while the window before it is
     // merged, in that order, by one task (the only one that touches the merge's tables).
+    // What the merge task writes is declared before waitForMerge, so it outlives that task
+    // when a stop request unwinds the loop (ASan caught the task writing `merged` after its
+    // scope had ended).
+    bool merged = true;
+    size_t mergePeak = 0, mergingBytes = 0;
     Window windows[2];
     tbb::task_group merging;
     // A stop request throws from the loop below: the merge in flight finishes first.
@@ -778,8 +783,6 @@ class Dicer {
         }
       }
     } waitForMerge{merging};
-    bool merged = true;
-    size_t mergePeak = 0, mergingBytes = 0;
     for (size_t k = 0;; ++k) {
       throwIfStopRequested("dicing");
       Window& w = windows[k % 2];
