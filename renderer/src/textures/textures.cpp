@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <set>
@@ -160,6 +161,22 @@ std::string pixelChecksum(const void* data, size_t bytes) {
   return buf;
 }
 
+namespace {
+
+// The last 12 bytes of every complete PNG: the empty IEND chunk and its CRC.
+bool endsWithPngTrailer(const std::string& file) {
+  static const unsigned char kTrailer[12] = {0,   0,   0,    0,    'I',  'E',
+                                             'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in || in.tellg() < std::streamoff(sizeof kTrailer)) return false;
+  in.seekg(-std::streamoff(sizeof kTrailer), std::ios::end);
+  unsigned char tail[sizeof kTrailer];
+  return bool(in.read(reinterpret_cast<char*>(tail), sizeof tail)) &&
+         std::equal(tail, tail + sizeof tail, kTrailer);
+}
+
+}  // namespace
+
 bool cacheEntryValid(const std::string& file, const std::string& key, std::string* why) {
   static std::mutex mutex;
   static std::set<std::string> valid;  // fileVersionKey of entries checked in this process
@@ -167,6 +184,12 @@ bool cacheEntryValid(const std::string& file, const std::string& key, std::strin
   {
     std::lock_guard<std::mutex> lock(mutex);
     if (valid.count(version)) return true;
+  }
+  // A PNG cut short lacks its closing IEND chunk. Seen here it is refused before decoding:
+  // libpng's error exit (a longjmp through OIIO) leaks, and is slower than this.
+  if (lowerExtension(file) == ".png" && !endsWithPngTrailer(file)) {
+    *why = "truncated (no PNG end chunk)";
+    return false;
   }
   std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::open(file);
   if (!in) {
