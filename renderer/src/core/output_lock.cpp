@@ -9,12 +9,12 @@
 #include <cerrno>
 #include <chrono>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <thread>
 
+#include "core/clock.h"
 #include "core/error.h"
 
 namespace relief {
@@ -37,15 +37,6 @@ std::string commandLine() {
   for (char& c : text)
     if (c == '\0' || c == '\n') c = ' ';
   return text.size() > 400 ? text.substr(0, 400) + "..." : text;
-}
-
-std::string utcNow() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 struct Holder {

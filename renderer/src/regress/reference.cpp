@@ -8,7 +8,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -48,15 +47,6 @@ void requireChannels(const Image& image, const std::vector<std::string>& names,
 }
 
 }  // namespace
-
-std::string utcNow() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 CaseRender renderCase(const RegressionCase& c, uint32_t seed, const RenderOptions& options) {
   CaseRender out;

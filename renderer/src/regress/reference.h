@@ -19,6 +19,7 @@
 #include <optional>
 #include <string>
 
+#include "core/clock.h"  // utcNow, for records and reports
 #include "regress/statistics.h"
 #include "regress/suite.h"
 #include "render/renderer.h"
@@ -58,9 +59,6 @@ std::optional<ReferenceSet> loadReference(const std::string& dir, const std::str
 
 // Writes the three files (temporary names, then renamed). Throws InputError.
 void writeReference(const std::string& dir, const std::string& caseName, const ReferenceSet& ref);
-
-// The current time as ISO 8601 UTC ("2026-12-15T04:21:18Z"), for records and reports.
-std::string utcNow();
 
 // Why a stored reference cannot be used for a case (its settings differ), or empty.
 std::string referenceMismatch(const RegressionCase& c, const ReferenceSet& ref);
