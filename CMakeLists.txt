@@ -53,6 +53,15 @@ find_package(Threads REQUIRED)
 add_subdirectory(renderer)
 add_subdirectory(materials)
 
+# What relief reads at run time beside its binary (core/install_layout.h): copied into
+# build/share/relief so the build tree has the installed shape, installed to share/relief.
+set(RELIEF_DATA_FILES scripts/study_charts.py)
+foreach(file ${RELIEF_DATA_FILES})
+  configure_file(${file} ${CMAKE_BINARY_DIR}/share/relief/${file} COPYONLY)
+  get_filename_component(folder ${file} DIRECTORY)
+  install(FILES ${file} DESTINATION share/relief/${folder})
+endforeach()
+
 include(CTest)
 if(BUILD_TESTING)
   find_package(GTest REQUIRED)

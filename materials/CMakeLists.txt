@@ -8,7 +8,7 @@ foreach(src ${RELIEF_PLUGIN_SOURCES})
   set_target_properties(plugin_${name} PROPERTIES OUTPUT_NAME ${name} PREFIX ""
     LIBRARY_OUTPUT_DIRECTORY ${RELIEF_PLUGIN_OUTPUT_DIR} CXX_VISIBILITY_PRESET hidden)
   target_link_libraries(plugin_${name} PRIVATE relief_plugin_api)
-  target_compile_options(plugin_${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
+  target_link_libraries(plugin_${name} PRIVATE relief_warnings)
   install(TARGETS plugin_${name} LIBRARY DESTINATION lib/relief/materials)
   list(APPEND RELIEF_PLUGINS plugin_${name})
 endforeach()

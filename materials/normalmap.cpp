@@ -20,7 +20,7 @@
 //   "scale" is the explicit bumpiness control. A map made from a height field by the slides'
 //   section I formula matches `bump` when its constant is a = W / (2 |dP/du|) for a W-texel-wide
 //   map and square texels on the surface (see tests/relief); `--relief normal` bakes its map
-//   against each mesh instead (renderer/src/relief/mesh_normal_map.h), which matches `bump` on
+//   against each mesh instead (renderer/src/scene/mesh_normal_map.h), which matches `bump` on
 //   any UV layout.
 // Object space ("space": "object"): n = 2c − 1 is the normal itself ("scale" and
 //   "convention" do not apply). It is taken as a *world*-space normal: ShadingPoint carries no

@@ -1,25 +1,44 @@
-# relief_core: everything but the command line, so tests link the same code the CLI runs.
-# Sources are globbed per folder: a new file in renderer/src/<area>/ joins the build.
-file(GLOB_RECURSE RELIEF_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-list(FILTER RELIEF_CORE_SOURCES EXCLUDE REGEX "/src/cli/")
-file(GLOB RELIEF_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/cli/*.cpp)
+# The library is one static library per folder of src/, built bottom-up. Each folder's
+# CMakeLists.txt lists its sources and the layers below it that it uses (relief_layer below);
+# nothing else is linked, so a call that points up a layer fails to link, and
+# scripts/check_layers.py (the `layers` test) checks the #includes against the same lists.
+# docs/architecture.md draws the graph. The command line (src/cli) is the executable on top.
+set(RELIEF_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/src)
 
 # The plugin interface is header-only and carries no dependency beyond GLM.
 add_library(relief_plugin_api INTERFACE)
 target_include_directories(relief_plugin_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(relief_plugin_api INTERFACE glm::glm)
 
-add_library(relief_core STATIC ${RELIEF_CORE_SOURCES})
-target_include_directories(relief_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src /usr/include/stb)
-target_link_libraries(relief_core PUBLIC relief_plugin_api embree TBB::tbb OpenImageIO::OpenImageIO
-  OpenEXR::OpenEXR TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
-target_compile_definitions(relief_core PUBLIC
-  RELIEF_VERSION="${PROJECT_VERSION}"
-  RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  RELIEF_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/lib/relief/materials")
-target_compile_definitions(relief_core PRIVATE RELIEF_BUILD_PLUGIN_DIR="${RELIEF_PLUGIN_OUTPUT_DIR}")
-target_compile_options(relief_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# Warnings for everything relief compiles (plugins and tests included); RELIEF_WERROR=ON (CI)
+# makes them errors.
+option(RELIEF_WERROR "treat compiler warnings as errors" OFF)
+add_library(relief_warnings INTERFACE)
+target_compile_options(relief_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter
+  $<$<BOOL:${RELIEF_WERROR}>:-Werror>)
 
-add_executable(relief ${RELIEF_CLI_SOURCES})
-target_link_libraries(relief PRIVATE relief_core CLI11::CLI11)
-install(TARGETS relief RUNTIME DESTINATION bin)
+# relief_layer(NAME SOURCES a.cpp ... LAYERS lower layers ... LIBRARIES third-party targets ...)
+function(relief_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;LAYERS;LIBRARIES" ${ARGN})
+  set(layers "")
+  foreach(layer ${L_LAYERS})
+    list(APPEND layers relief_${layer})
+  endforeach()
+  add_library(relief_${name} STATIC ${L_SOURCES})
+  target_include_directories(relief_${name} PUBLIC ${RELIEF_SOURCE_ROOT})
+  target_link_libraries(relief_${name} PUBLIC ${layers} ${L_LIBRARIES} PRIVATE relief_warnings)
+  set_property(GLOBAL APPEND PROPERTY RELIEF_LAYERS relief_${name})
+endfunction()
+
+# Bottom to top: a folder may use only folders listed before it.
+foreach(layer core image plugins textures scene displacement geometry accel render bake compare
+              study regress)
+  add_subdirectory(src/${layer})
+endforeach()
+
+# Every layer, for the tests and the command line.
+get_property(_layers GLOBAL PROPERTY RELIEF_LAYERS)
+add_library(relief_library INTERFACE)
+target_link_libraries(relief_library INTERFACE ${_layers})
+
+add_subdirectory(src/cli)

@@ -1,11 +1,14 @@
-# tests/ mirrors the source tree: tests/<area>/*_test.cpp build into one GoogleTest binary
-# per area (test_materials, test_renderer, ...), each test registered with CTest.
+# tests/ mirrors the source tree: tests/<folder>/*_test.cpp (for renderer/src/<folder>/ and
+# materials/) build into one GoogleTest binary per folder (test_render, test_materials, ...),
+# each test registered with CTest and labelled with its folder. Beside them: support/ (shared
+# helpers), stress/ and slurm/ (end-to-end runs of the stress scenes and of a Slurm cluster),
+# regression/ (the regression suites), scripts/ (Python), fuzz/ and benchmarks/.
 include(GoogleTest)
 set(RELIEF_SLURM_STATE ${CMAKE_BINARY_DIR}/slurm-cluster)
 
 file(GLOB RELIEF_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(relief_test_support STATIC ${RELIEF_TEST_SUPPORT})
-target_link_libraries(relief_test_support PUBLIC relief_core GTest::gtest)
+target_link_libraries(relief_test_support PUBLIC relief_library GTest::gtest)
 target_include_directories(relief_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(relief_test_support PUBLIC
   RELIEF_TEST_PLUGIN_DIR="${RELIEF_PLUGIN_OUTPUT_DIR}"
@@ -53,6 +56,11 @@ add_test(NAME study_charts
   COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/scripts -v)
 set_tests_properties(study_charts PROPERTIES LABELS study TIMEOUT 120
   ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+
+# The library's layers: no #include or declared link points up (scripts/check_layers.py).
+add_test(NAME layers COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py
+  ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS architecture TIMEOUT 60)
 
 # Micro-benchmarks (tests/benchmarks/, built only when Google Benchmark is found).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/CMakeLists.txt)

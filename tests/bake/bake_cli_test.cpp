@@ -5,7 +5,7 @@
 #include <cmath>
 #include <fstream>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

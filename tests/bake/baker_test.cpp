@@ -7,8 +7,8 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "relief/normalmap_from_height.h"
-#include "render/image_io.h"
+#include "textures/normalmap_from_height.h"
+#include "image/image_io.h"
 #include "scene/procedural.h"
 #include "scene/tangents.h"
 #include "support/cli_helpers.h"

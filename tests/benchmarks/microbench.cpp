@@ -36,7 +36,7 @@
 #include <string>
 #include <vector>
 
-#include "relief/relief_methods.h"
+#include "scene/relief_methods.h"
 #include "support/bsdf_harness.h"
 #include "textures/textures.h"
 

@@ -6,7 +6,7 @@
 
 #include <cstring>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

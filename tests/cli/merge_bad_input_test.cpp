@@ -6,7 +6,7 @@
 #include <functional>
 #include <map>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/partial_image.h"
 #include "support/cli_helpers.h"
 

@@ -9,7 +9,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/partial_image.h"
 #include "support/cli_helpers.h"
 

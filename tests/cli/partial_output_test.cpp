@@ -9,7 +9,7 @@
 #include <chrono>
 #include <thread>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

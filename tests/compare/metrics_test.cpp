@@ -4,6 +4,8 @@
 // monotone lightness and bar orientation.
 #include "compare/metrics.h"
 
+#include <relief/plugin.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>

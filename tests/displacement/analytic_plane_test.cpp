@@ -11,7 +11,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
-#include "relief/dicing.h"
+#include "displacement/dicing.h"
 #include "render/camera.h"
 #include "scene/procedural.h"
 #include "support/relief_helpers.h"

@@ -14,7 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <tuple>
 
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 #include "scene/procedural.h"
 #include "support/cli_helpers.h"
 #include "textures/textures.h"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 #include "scene/procedural.h"
 #include "support/cli_helpers.h"
 #include "support/mesh_checks.h"

@@ -13,7 +13,8 @@
 #include <tuple>
 
 #include "accel/embree_accel.h"
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
+#include "render/camera.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
 #include "textures/textures.h"

@@ -49,7 +49,7 @@ endforeach()
 
 foreach(target scene gltf study suite merge)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
-  target_link_libraries(fuzz_${target} PRIVATE relief_core)
+  target_link_libraries(fuzz_${target} PRIVATE relief_library)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(fuzz_${target} PRIVATE RELIEF_FUZZ_WORK_DEFAULT="${fuzz_root}/work")

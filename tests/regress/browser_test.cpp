@@ -12,7 +12,7 @@
 #include <set>
 
 #include "regress/regress_helpers.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

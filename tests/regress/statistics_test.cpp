@@ -14,7 +14,7 @@
 #include <random>
 
 #include "regress/distributions.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

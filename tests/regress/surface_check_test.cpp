@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "regress/statistics.h"
-#include "render/film.h"
+#include "image/image.h"
 
 namespace relief::regress {
 namespace {

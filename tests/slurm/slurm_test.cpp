@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "regress/regress_helpers.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

@@ -8,8 +8,8 @@
 //    through (the two shadowing terms, which only darken), the light that leaks onto a plane
 //    lit from below its horizon (leak_guard).
 // The shadow terminator (render.shadow_terminator) has its own test in
-// tests/renderer/shadow_terminator_test.cpp; white furnace and chi-square tests of the
-// fixes live in tests/relief/.
+// tests/render/shadow_terminator_test.cpp; white furnace and chi-square tests of the
+// fixes live in tests/materials/.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "render/film.h"
+#include "image/image.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 

@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "relief/normalmap_from_height.h"
+#include "textures/normalmap_from_height.h"
 #include "textures/test_images.h"
 #include "textures/textures.h"
 

@@ -40,7 +40,7 @@
 // scattering is a Dirac lobe after a continuous one are missing (a smooth coat's reflectance
 // times the multiple-scattering share).
 //
-// Measured (tests/relief/microfacet_normal_mapping_test.cpp): white furnace of a Lambertian
+// Measured (tests/materials/microfacet_normal_mapping_test.cpp): white furnace of a Lambertian
 // facet 0.992–1.008 for tilts up to 70° at every view ("same": 0.993–1.009). What it looks
 // like: with the mirror, a Lambertian groove seen from above sends back what the flat surface
 // would (the mirror hands all the light to ωp), so diffuse relief mostly fades; glossy relief

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/ray.h"
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 
 namespace relief {
 

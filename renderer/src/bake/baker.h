@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "image/dilate.h"
 #include "scene/scene.h"
 
 namespace relief {
@@ -42,8 +43,6 @@ struct BakeOptions {
   bool quiet = false;
 };
 
-// What a covered texel's rays found.
-enum class TexelState : uint8_t { Uncovered = 0, Hit = 1, Miss = 2 };
 
 struct BakeResult {
   int width = 0, height = 0;
@@ -70,14 +69,5 @@ struct BakeResult {
 // of each scene takes part. Throws InputError when LOW has no triangles or no UVs, HIGH
 // has no triangles, or no ray hits HIGH (meshes that do not overlap within the cage).
 BakeResult bake(const Scene& low, const Scene& high, const BakeOptions& options);
-
-// Fills texels from their neighbours, as bake() does (exposed for tests): every texel whose
-// `state` is Miss, and Uncovered texels up to `padding` texels from a covered one, get the
-// mean of their already-filled 8-neighbours, pass by pass. Hit texels keep their values;
-// Uncovered texels farther out keep theirs (the background).
-void dilate(int width, int height, const std::vector<TexelState>& state, int padding,
-            std::vector<glm::vec3>* values);
-void dilate(int width, int height, const std::vector<TexelState>& state, int padding,
-            std::vector<float>* values);
 
 }  // namespace relief

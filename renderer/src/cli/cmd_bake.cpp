@@ -15,8 +15,8 @@
 #include "cli/commands.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "relief/normalmap_from_height.h"
-#include "render/image_io.h"
+#include "textures/normalmap_from_height.h"
+#include "image/image_io.h"
 
 namespace fs = std::filesystem;
 

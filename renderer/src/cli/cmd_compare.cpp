@@ -15,7 +15,7 @@
 #include "compare/still.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/renderer.h"
 
 namespace fs = std::filesystem;

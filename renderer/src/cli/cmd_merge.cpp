@@ -7,7 +7,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_lock.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/partial_image.h"
 
 namespace relief::cli {

@@ -8,7 +8,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/stop.h"
-#include "relief/normalmap_from_height.h"
+#include "textures/normalmap_from_height.h"
 
 namespace relief::cli {
 

@@ -30,7 +30,7 @@
 #include "regress/reference.h"
 #include "regress/report.h"
 #include "regress/suite.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 namespace fs = std::filesystem;
 

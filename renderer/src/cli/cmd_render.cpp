@@ -12,7 +12,7 @@
 #include "core/error.h"
 #include "core/output_lock.h"
 #include "core/stop.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "render/partial_image.h"
 #include "render/renderer.h"
 

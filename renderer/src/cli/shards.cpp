@@ -17,7 +17,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_checks.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 extern char** environ;
 

@@ -12,7 +12,7 @@
 #pragma once
 #include <vector>
 
-#include "render/film.h"
+#include "image/image.h"
 
 namespace relief {
 

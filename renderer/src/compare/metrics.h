@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "render/film.h"
+#include "image/image.h"
 
 namespace relief {
 

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "render/film.h"
+#include "image/image.h"
 
 namespace relief {
 

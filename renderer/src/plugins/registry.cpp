@@ -9,18 +9,13 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/install_layout.h"
 
 namespace fs = std::filesystem;
 
 namespace relief {
 
 namespace {
-
-std::string executableDir() {
-  std::error_code ec;
-  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
 
 const PluginInfo& openModule(const std::string& path) {
   void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -55,8 +50,7 @@ std::vector<std::string> PluginRegistry::searchPath() const {
     while (std::getline(ss, item, ':'))
       if (!item.empty()) dirs.push_back(item);
   }
-  const std::string exeDir = executableDir();
-  if (!exeDir.empty()) dirs.push_back(exeDir + "/materials");
+  for (const auto& d : pluginDirsBesideExecutable()) dirs.push_back(d);
 #ifdef RELIEF_BUILD_PLUGIN_DIR
   dirs.push_back(RELIEF_BUILD_PLUGIN_DIR);
 #endif

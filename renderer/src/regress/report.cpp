@@ -13,7 +13,7 @@
 #include "compare/metrics.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;

@@ -90,7 +90,7 @@
 #include <vector>
 
 #include "regress/distributions.h"
-#include "render/film.h"
+#include "image/image.h"
 
 namespace relief::regress {
 

@@ -4,16 +4,21 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "core/film_projection.h"
 #include "core/ray.h"
 
 namespace relief {
 
-class Camera {
+// The projection half (where points land on the film, its size) is FilmProjection, which
+// dicing reads without depending on the renderer.
+class Camera : public FilmProjection {
  public:
   Camera() = default;
   // fovY in degrees; toWorld maps camera space (looking down -Z, +Y up) to world.
   Camera(const glm::mat4& toWorld, float fovYDeg, int width, int height)
-      : toWorld_(toWorld), width_(width), height_(height) {
+      : toWorld_(toWorld) {
+    width_ = width;
+    height_ = height;
     tanHalf_ = std::tan(glm::radians(fovYDeg) * 0.5f);
     aspect_ = float(width) / float(height);
     origin_ = glm::vec3(toWorld * glm::vec4(0, 0, 0, 1));
@@ -48,29 +53,9 @@ class Camera {
     return r;
   }
 
-  // Projects a world point to film pixels; false when behind the camera.
-  bool project(const glm::vec3& p, glm::vec2* film) const {
-    const glm::vec3 v = p - origin_;
-    const float z = glm::dot(v, forward_);
-    if (z <= 1e-6f) return false;
-    const glm::vec3 onPlane = v / z - topLeft_;
-    const float rl2 = glm::dot(right_, right_), dl2 = glm::dot(down_, down_);
-    *film = glm::vec2(glm::dot(onPlane, right_) / rl2, glm::dot(onPlane, down_) / dl2);
-    return true;
-  }
-
-  const glm::vec3& position() const { return origin_; }
-  const glm::vec3& forward() const { return forward_; }
-  float pixelSpread() const { return pixelSpread_; }  // radians per pixel at the centre
-  int width() const { return width_; }
-  int height() const { return height_; }
-
  private:
   glm::mat4 toWorld_{1};
-  int width_ = 1, height_ = 1;
   float tanHalf_ = 0.5f, aspect_ = 1;
-  glm::vec3 origin_{0}, right_{1, 0, 0}, down_{0, -1, 0}, topLeft_{0}, forward_{0, 0, -1};
-  float pixelSpread_ = 0.001f;
 };
 
 }  // namespace relief

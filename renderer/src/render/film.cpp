@@ -2,12 +2,6 @@
 
 namespace relief {
 
-int Image::channelIndex(const std::string& name) const {
-  for (size_t i = 0; i < channels.size(); ++i)
-    if (channels[i] == name) return int(i);
-  return -1;
-}
-
 Film::Film(int width, int height)
     : width_(width), height_(height), pixels_(size_t(width) * height) {}
 

@@ -12,7 +12,7 @@
 #include "core/sampler.h"
 #include "render/film.h"
 #include "render/lights.h"
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 #include "scene/scene.h"
 
 namespace relief {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/distribution.h"
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 #include "scene/scene.h"
 
 namespace relief {

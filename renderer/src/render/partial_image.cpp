@@ -10,7 +10,7 @@
 #include <tuple>
 
 #include "core/error.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 
 namespace fs = std::filesystem;
 

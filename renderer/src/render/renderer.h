@@ -9,7 +9,7 @@
 #include "render/film.h"
 #include "render/integrator.h"
 #include "render/lights.h"
-#include "render/scene_geometry.h"
+#include "geometry/scene_geometry.h"
 #include "scene/scene.h"
 
 namespace relief {

@@ -110,7 +110,10 @@ Scene loadSceneJson(const nlohmann::json& root, const std::string& path, const s
 // Parses a JSON scene file (line and column in syntax errors).
 nlohmann::json readSceneJson(const std::string& path);
 
-// The embedded default scene (the same as scenes/default.json).
+// The default scene, scenes/default.json compiled into relief: loadScene and readSceneJson
+// take defaultScenePath() (kDefaultSceneName, which names it in messages and stats) for it.
+inline constexpr const char* kDefaultSceneName = "(default scene: scenes/default.json)";
 std::string defaultScenePath();
+const char* defaultSceneJson();  // its text (generated from the file at build time)
 
 }  // namespace relief

@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "core/json_checks.h"
-#include "relief/relief_methods.h"
+#include "scene/relief_methods.h"
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
@@ -69,9 +69,7 @@ size_t Scene::triangleCount() const {
   return n;
 }
 
-std::string defaultScenePath() {
-  return std::string(RELIEF_SOURCE_DIR) + "/scenes/default.json";
-}
+std::string defaultScenePath() { return kDefaultSceneName; }
 
 namespace {
 
@@ -744,6 +742,8 @@ class Builder {
 }  // namespace
 
 Scene loadScene(const std::string& path, const SceneOverrides& overrides) {
+  if (path == kDefaultSceneName)  // compiled in: needs no file
+    return loadSceneJson(parseJsonText(defaultSceneJson(), path), path, ".", overrides);
   Scene scene;
   scene.path = path;
   std::error_code ec;
@@ -766,6 +766,7 @@ Scene loadScene(const std::string& path, const SceneOverrides& overrides) {
 namespace relief {
 
 nlohmann::json readSceneJson(const std::string& path) {
+  if (path == kDefaultSceneName) return parseJsonText(defaultSceneJson(), path);
   std::error_code ec;
   if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
   return parseJsonFile(path);

@@ -24,7 +24,7 @@
 #include "core/error.h"
 #include "core/json_checks.h"
 #include "core/stop.h"
-#include "render/image_io.h"
+#include "image/image_io.h"
 #include "textures/mip_sampler.h"
 
 namespace relief {

@@ -1,0 +1,7 @@
+# The command line: each command parses its options and calls the library.
+add_executable(relief
+  main.cpp cmd_bake.cpp cmd_bench.cpp cmd_compare.cpp cmd_merge.cpp cmd_normalmap.cpp
+  cmd_plugins.cpp cmd_regress.cpp cmd_render.cpp cmd_study.cpp scene_options.cpp shards.cpp)
+target_link_libraries(relief PRIVATE relief_library CLI11::CLI11 relief_warnings)
+target_compile_definitions(relief PRIVATE RELIEF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(TARGETS relief RUNTIME DESTINATION bin)

@@ -1,0 +1,14 @@
+# The scene: JSON scenes and glTF assets loaded into meshes, instances, materials and lights;
+# each relief method turned into materials (relief_methods, mesh normal maps); the surface of
+# a mesh at a point.
+# The default scene (scenes/default.json) is compiled in: `relief render` with no scene works
+# from any folder and from an installed relief.
+include(${PROJECT_SOURCE_DIR}/cmake/EmbedText.cmake)
+relief_embed_text(${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp
+  FILE ${PROJECT_SOURCE_DIR}/scenes/default.json FUNCTION defaultSceneJson)
+relief_layer(scene
+  SOURCES ${CMAKE_CURRENT_BINARY_DIR}/default_scene.cpp gltf_loader.cpp mesh.cpp mesh_normal_map.cpp procedural.cpp relief_methods.cpp
+          resources.cpp scene_loader.cpp surface.cpp tangents.cpp
+  LAYERS textures plugins image core
+  LIBRARIES TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO)
+target_include_directories(relief_scene PRIVATE /usr/include/stb)
