@@ -21,7 +21,8 @@ TOP = "cli"  # the executable: may include every layer
 
 
 def parse_order(renderer_cmake):
-    text = open(renderer_cmake).read()
+    with open(renderer_cmake) as f:
+        text = f.read()
     m = re.search(r"foreach\(layer\s+([^)]*)\)\s*\n\s*add_subdirectory\(src/\$\{layer\}\)", text)
     if not m:
         raise SystemExit(renderer_cmake + ": no `foreach(layer ...) add_subdirectory(...)` list")
@@ -29,7 +30,8 @@ def parse_order(renderer_cmake):
 
 
 def parse_layer(cmake_file):
-    text = re.sub(r"#[^\n]*", "", open(cmake_file).read())
+    with open(cmake_file) as f:
+        text = re.sub(r"#[^\n]*", "", f.read())
     m = re.search(r"relief_layer\((\w+)(.*?)\)", text, re.S)
     if not m:
         return None
@@ -64,6 +66,7 @@ def check(repo):
             problems.append(f"{cmake_file}: no relief_layer({name} ...)")
             continue
         _, sources, layers = parsed
+        sources = [s for s in sources if "${" not in s]  # generated in the build tree
         for layer in layers:
             if layer not in order[:position]:
                 problems.append(f"{cmake_file}: {name} uses {layer}, which is not a layer below it")

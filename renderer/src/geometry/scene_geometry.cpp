@@ -16,17 +16,17 @@ void leaveEmbreePadding(Mesh* m) {
   m->positions.reserve(m->positions.size() + 1);
 }
 
-}  // namespace
-
-SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera, DicingStats* dicing) {
+// Dices every displaced instance (relief displacement or hybrid, a material with a height);
+// if the scene's triangle budget overflows, coarsens the rate and starts again (reported in
+// the stats). Returns instance index → diced world mesh.
+std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProjection& camera,
+                                              DicingStats* statsOut) {
   const auto start = std::chrono::steady_clock::now();
   auto displaced = [&](const MeshInstance& inst) {
     const Mesh& mesh = scene.meshes[inst.mesh];
     return reliefDicesGeometry(scene.render.relief) && mesh.material >= 0 &&
            scene.materials[mesh.material].height != nullptr;
   };
-  // Dice every displaced instance; if the scene's triangle budget overflows, coarsen the
-  // rate and start again (reported in the stats).
   DicingOptions options;
   options.rate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
                                                              : scene.render.dicingRate;
@@ -85,6 +85,15 @@ SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera, D
     const std::string shortfall = dicingShortfall(stats, reliefMethodName(scene.render.relief));
     if (!shortfall.empty()) warnOnce(scene.path + ": " + shortfall);
   }
+  *statsOut = stats;
+  return dicedOf;
+}
+
+}  // namespace
+
+SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera, DicingStats* dicing) {
+  DicingStats stats;
+  std::map<size_t, Mesh> dicedOf = diceDisplacedInstances(scene, camera, &stats);
   if (dicing) *dicing = stats;
 
   std::map<uint32_t, int> uses;

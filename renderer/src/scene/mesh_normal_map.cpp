@@ -141,6 +141,74 @@ MeshNormalMapLayout meshNormalMapLayout(const Mesh& mesh, const HeightField& hei
   return layout;
 }
 
+namespace {
+
+// The shading point the renderer makes for a hit on the world-space mesh
+// (SceneGeometry::shadingPoint), from a ray of zero length: no differentials, which the bake
+// then sets to one texel.
+ShadingPoint shadingPointOnMesh(const Mesh& world, uint32_t prim, float b1, float b2) {
+  const float b0 = 1.0f - b1 - b2;
+  Ray at;
+  at.o = world.positions[world.indices[3 * prim]] * b0 +
+         world.positions[world.indices[3 * prim + 1]] * b1 +
+         world.positions[world.indices[3 * prim + 2]] * b2;
+  ShadingPoint sp;
+  sp.objectId = 0;
+  sp.wo = -at.d;
+  sp.p = at.o + at.d * 0.0f;
+  meshSurfaceAt(world, nullptr, glm::mat3(1), prim, b1, b2, &sp);
+  sp.frontFace = glm::dot(sp.wo, sp.ng) > 0;
+  computeSurfaceDifferentials(at, 0.0f, &sp);
+  return sp;
+}
+
+// The mesh's triangles with UV area in the map's texel space, and for each cell of
+// kCell × kCell texels the triangles whose bounds reach a texel centre in it.
+struct TexelBins {
+  static constexpr int kCell = 8;
+  std::vector<TexelTriangle> triangles;
+  std::vector<std::vector<uint32_t>> cells;  // row-major, cellsX per row
+  int cellsX = 0;
+};
+
+TexelBins binTexelTriangles(const Mesh& world, const MeshNormalMapLayout& layout) {
+  constexpr int kCell = TexelBins::kCell;
+  const int W = layout.width, H = layout.height;
+  TexelBins bins;
+  bins.cellsX = (W + kCell - 1) / kCell;
+  const int cellsX = bins.cellsX, cellsY = (H + kCell - 1) / kCell;
+  std::vector<TexelTriangle>& triangles = bins.triangles;
+  std::vector<std::vector<uint32_t>>& cells = bins.cells;
+  cells.resize(size_t(cellsX) * cellsY);
+  const vec2 toTexels = vec2(W, H) / layout.extent;
+  for (uint32_t prim = 0; prim < world.triangleCount(); ++prim) {
+    TexelTriangle t;
+    t.prim = prim;
+    t.a = (world.uvs[world.indices[3 * prim]] - layout.origin) * toTexels;
+    t.b = (world.uvs[world.indices[3 * prim + 1]] - layout.origin) * toTexels;
+    t.c = (world.uvs[world.indices[3 * prim + 2]] - layout.origin) * toTexels;
+    const glm::vec2 e1 = t.b - t.a, e2 = t.c - t.a;
+    t.area2 = e1.x * e2.y - e1.y * e2.x;
+    if (!(std::abs(t.area2) > 0) || !std::isfinite(t.area2)) continue;  // no UV area: no texels
+    t.lo = glm::min(t.a, glm::min(t.b, t.c));
+    t.hi = glm::max(t.a, glm::max(t.b, t.c));
+    // Texel centres x + 0.5 inside [lo, hi].
+    const int x0 = std::max(0, int(std::ceil(t.lo.x - 0.5f))),
+              x1 = std::min(W - 1, int(std::floor(t.hi.x - 0.5f)));
+    const int y0 = std::max(0, int(std::ceil(t.lo.y - 0.5f))),
+              y1 = std::min(H - 1, int(std::floor(t.hi.y - 0.5f)));
+    if (x0 > x1 || y0 > y1) continue;
+    for (int cy = y0 / kCell; cy <= y1 / kCell; ++cy)
+      for (int cx = x0 / kCell; cx <= x1 / kCell; ++cx)
+        cells[size_t(cy) * cellsX + cx].push_back(uint32_t(triangles.size()));
+    triangles.push_back(t);
+  }
+
+  return bins;
+}
+
+}  // namespace
+
 MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
                                 const HeightField& height, const MeshNormalMapLayout& layout,
                                 int padding) {
@@ -179,22 +247,8 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
     const float len = glm::length(t);
     return len > 0 && std::isfinite(len) ? t / len : vec3(0, 0, 1);
   };
-  // The shading point the renderer makes for a hit there (SceneGeometry::shadingPoint), from
-  // a ray of zero length: no differentials, which valueAt then sets to one texel.
   auto shadingPointAt = [&](uint32_t prim, float b1, float b2) {
-    const float b0 = 1.0f - b1 - b2;
-    Ray at;
-    at.o = world.positions[world.indices[3 * prim]] * b0 +
-           world.positions[world.indices[3 * prim + 1]] * b1 +
-           world.positions[world.indices[3 * prim + 2]] * b2;
-    ShadingPoint sp;
-    sp.objectId = 0;
-    sp.wo = -at.d;
-    sp.p = at.o + at.d * 0.0f;
-    meshSurfaceAt(world, nullptr, glm::mat3(1), prim, b1, b2, &sp);
-    sp.frontFace = glm::dot(sp.wo, sp.ng) > 0;
-    computeSurfaceDifferentials(at, 0.0f, &sp);
-    return sp;
+    return shadingPointOnMesh(world, prim, b1, b2);
   };
   auto uvOf = [&](int x, int y) {
     return layout.origin + vec2((x + 0.5f) / W, (y + 0.5f) / H) * layout.extent;
@@ -221,33 +275,11 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
   }
 
   // Rasterise: the triangles in texel space, binned in cells of kCell × kCell texels.
-  constexpr int kCell = 8;
-  const int cellsX = (W + kCell - 1) / kCell, cellsY = (H + kCell - 1) / kCell;
-  std::vector<TexelTriangle> triangles;
-  std::vector<std::vector<uint32_t>> cells(size_t(cellsX) * cellsY);
-  const vec2 toTexels = vec2(W, H) / layout.extent;
-  for (uint32_t prim = 0; prim < world.triangleCount(); ++prim) {
-    TexelTriangle t;
-    t.prim = prim;
-    t.a = (world.uvs[world.indices[3 * prim]] - layout.origin) * toTexels;
-    t.b = (world.uvs[world.indices[3 * prim + 1]] - layout.origin) * toTexels;
-    t.c = (world.uvs[world.indices[3 * prim + 2]] - layout.origin) * toTexels;
-    const glm::vec2 e1 = t.b - t.a, e2 = t.c - t.a;
-    t.area2 = e1.x * e2.y - e1.y * e2.x;
-    if (!(std::abs(t.area2) > 0) || !std::isfinite(t.area2)) continue;  // no UV area: no texels
-    t.lo = glm::min(t.a, glm::min(t.b, t.c));
-    t.hi = glm::max(t.a, glm::max(t.b, t.c));
-    // Texel centres x + 0.5 inside [lo, hi].
-    const int x0 = std::max(0, int(std::ceil(t.lo.x - 0.5f))),
-              x1 = std::min(W - 1, int(std::floor(t.hi.x - 0.5f)));
-    const int y0 = std::max(0, int(std::ceil(t.lo.y - 0.5f))),
-              y1 = std::min(H - 1, int(std::floor(t.hi.y - 0.5f)));
-    if (x0 > x1 || y0 > y1) continue;
-    for (int cy = y0 / kCell; cy <= y1 / kCell; ++cy)
-      for (int cx = x0 / kCell; cx <= x1 / kCell; ++cx)
-        cells[size_t(cy) * cellsX + cx].push_back(uint32_t(triangles.size()));
-    triangles.push_back(t);
-  }
+  const TexelBins bins = binTexelTriangles(world, layout);
+  const std::vector<TexelTriangle>& triangles = bins.triangles;
+  const int cellsX = bins.cellsX;
+  constexpr int kCell = TexelBins::kCell;
+  const auto& cells = bins.cells;
 
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
     throwIfStopRequested("baking a normal map");

@@ -163,35 +163,52 @@ std::vector<uint32_t> weldVertices(const Mesh& mesh, const std::vector<dvec3>& n
 
 }  // namespace
 
-void computeTangentsMikk(Mesh& mesh) {
-  const std::vector<dvec3> normals = unitVertexNormals(mesh);
-  if (mesh.uvs.empty()) {
-    warnOnce(mesh.name + ": no texture coordinates, tangents are arbitrary");
-    mesh.tangents.resize(mesh.vertexCount());
-    for (size_t v = 0; v < normals.size(); ++v) mesh.tangents[v] = fallbackTangent(normals[v]);
-    return;
-  }
-  const size_t faceCount = mesh.triangleCount();
-  const std::vector<uint32_t> weldOfVertex = weldVertices(mesh, normals);
-  const auto weldOfCorner = [&](size_t corner) { return weldOfVertex[mesh.indices[corner]]; };
+namespace {
 
-  // Per-face UV derivatives. glTF's v points down the image while MikkTSpace expects
-  // OpenGL's t = 1 - v, which flips the orientation test (and nothing else: the sign fix
-  // below makes the face tangent ∂P/∂u in either case).
-  std::vector<MikkFace> faces(faceCount);
-  for (size_t f = 0; f < faceCount; ++f) {
+// What every step of computeTangentsMikk reads: the mesh, its unit vertex normals, and which
+// corners share a welded vertex.
+struct MikkMesh {
+  const Mesh& mesh;
+  const std::vector<dvec3>& normals;
+  const std::vector<uint32_t>& weldOfVertex;
+  size_t faceCount() const { return mesh.triangleCount(); }
+  uint32_t weldOfCorner(size_t corner) const { return weldOfVertex[mesh.indices[corner]]; }
+  // Which corner k of face f is at welded vertex `weld` (-1: none).
+  int cornerOfWeld(size_t f, uint32_t weld) const {
+    for (int k = 0; k < 3; ++k) {
+      if (weldOfCorner(3 * f + k) == weld) return k;
+    }
+    return -1;
+  }
+};
+
+constexpr uint32_t kNoFace = UINT32_MAX;
+
+// Corners grouped by vertex fan: group g's faces are groupFaces[groups[g].firstFace ...].
+struct MikkGroups {
+  std::vector<MikkGroup> groups;
+  std::vector<uint32_t> groupFaces;
+  std::vector<int64_t> groupOfCorner;  // -1: in no group
+};
+
+// Per-face UV derivatives. glTF's v points down the image while MikkTSpace expects
+// OpenGL's t = 1 - v, which flips the orientation test (and nothing else: the sign fix
+// below makes the face tangent ∂P/∂u in either case).
+std::vector<MikkFace> mikkFaces(const MikkMesh& m) {
+  std::vector<MikkFace> faces(m.faceCount());
+  for (size_t f = 0; f < m.faceCount(); ++f) {
     MikkFace& face = faces[f];
-    const uint32_t w0 = weldOfCorner(3 * f), w1 = weldOfCorner(3 * f + 1),
-                   w2 = weldOfCorner(3 * f + 2);
+    const uint32_t w0 = m.weldOfCorner(3 * f), w1 = m.weldOfCorner(3 * f + 1),
+                   w2 = m.weldOfCorner(3 * f + 2);
     if (w0 == w1 || w1 == w2 || w2 == w0) {
       face.degenerate = true;
       continue;
     }
-    const uint32_t* tri = &mesh.indices[3 * f];
-    const dvec3 p0(mesh.positions[tri[0]]);
-    const dvec3 d1 = dvec3(mesh.positions[tri[1]]) - p0, d2 = dvec3(mesh.positions[tri[2]]) - p0;
-    const dvec2 uv0(mesh.uvs[tri[0]]);
-    const dvec2 t21 = dvec2(mesh.uvs[tri[1]]) - uv0, t31 = dvec2(mesh.uvs[tri[2]]) - uv0;
+    const uint32_t* tri = &m.mesh.indices[3 * f];
+    const dvec3 p0(m.mesh.positions[tri[0]]);
+    const dvec3 d1 = dvec3(m.mesh.positions[tri[1]]) - p0, d2 = dvec3(m.mesh.positions[tri[2]]) - p0;
+    const dvec2 uv0(m.mesh.uvs[tri[0]]);
+    const dvec2 t21 = dvec2(m.mesh.uvs[tri[1]]) - uv0, t31 = dvec2(m.mesh.uvs[tri[2]]) - uv0;
     const double det = t21.x * t31.y - t21.y * t31.x;  // in (u, v); the flipped one is -det
     const dvec3 os = t31.y * d1 - t21.y * d2;          // det · ∂P/∂u
     const dvec3 ot = t21.x * d2 - t31.x * d1;          // det · ∂P/∂v
@@ -204,74 +221,76 @@ void computeTangentsMikk(Mesh& mesh) {
       face.groupWithAny = false;
     }
   }
+  return faces;
+}
 
-  // Face adjacency across shared (welded) edges, paired one-to-one with an edge running the
-  // opposite way, as the reference does: inconsistently wound neighbours do not connect.
-  constexpr uint32_t kNone = UINT32_MAX;
-  std::vector<uint32_t> neighbour(3 * faceCount, kNone);  // across edge (corner k, corner k+1)
-  {
-    struct DirectedEdge {
-      uint64_t key;  // from << 32 | to
-      uint32_t corner;
-      bool operator<(const DirectedEdge& o) const {
-        return key != o.key ? key < o.key : corner < o.corner;
-      }
-    };
-    std::vector<DirectedEdge> edges;
-    edges.reserve(3 * faceCount);
-    for (size_t f = 0; f < faceCount; ++f) {
-      if (faces[f].degenerate) continue;
-      for (int k = 0; k < 3; ++k) {
-        const uint64_t from = weldOfCorner(3 * f + k), to = weldOfCorner(3 * f + (k + 1) % 3);
-        edges.push_back({(from << 32) | to, uint32_t(3 * f + k)});
-      }
+// Face adjacency across shared (welded) edges, paired one-to-one with an edge running the
+// opposite way, as the reference does: inconsistently wound neighbours do not connect.
+// neighbour[3f + k]: the face across the edge from corner k to corner k + 1 of face f.
+std::vector<uint32_t> mikkNeighbours(const MikkMesh& m, const std::vector<MikkFace>& faces) {
+  std::vector<uint32_t> neighbour(3 * m.faceCount(), kNoFace);
+  struct DirectedEdge {
+    uint64_t key;  // from << 32 | to
+    uint32_t corner;
+    bool operator<(const DirectedEdge& o) const {
+      return key != o.key ? key < o.key : corner < o.corner;
     }
-    std::sort(edges.begin(), edges.end());
-    // Runs of (a, b) pair up in order with the run of (b, a); each pair is visited from
-    // its a < b side only.
-    for (size_t i = 0; i < edges.size();) {
-      size_t end = i;
-      while (end < edges.size() && edges[end].key == edges[i].key) ++end;
-      const uint64_t from = edges[i].key >> 32, to = edges[i].key & 0xffffffffu;
-      if (from < to) {
-        const uint64_t reverse = (to << 32) | from;
-        auto match = std::lower_bound(edges.begin(), edges.end(), DirectedEdge{reverse, 0});
-        for (size_t j = i; j < end && match != edges.end() && match->key == reverse; ++j, ++match) {
-          neighbour[edges[j].corner] = match->corner / 3;
-          neighbour[match->corner] = edges[j].corner / 3;
-        }
-      }
-      i = end;
+  };
+  std::vector<DirectedEdge> edges;
+  edges.reserve(3 * m.faceCount());
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    if (faces[f].degenerate) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t from = m.weldOfCorner(3 * f + k), to = m.weldOfCorner(3 * f + (k + 1) % 3);
+      edges.push_back({(from << 32) | to, uint32_t(3 * f + k)});
     }
   }
-
-  // Groups: for each corner, the fan of faces around its vertex reachable through shared
-  // edges that has the same UV orientation.
-  std::vector<MikkGroup> groups;
-  std::vector<uint32_t> groupFaces;
-  std::vector<int64_t> groupOfCorner(3 * faceCount, -1);
-  const auto cornerOfWeld = [&](size_t f, uint32_t weld) {
-    for (int k = 0; k < 3; ++k) {
-      if (weldOfCorner(3 * f + k) == weld) return k;
+  std::sort(edges.begin(), edges.end());
+  // Runs of (a, b) pair up in order with the run of (b, a); each pair is visited from
+  // its a < b side only.
+  for (size_t i = 0; i < edges.size();) {
+    size_t end = i;
+    while (end < edges.size() && edges[end].key == edges[i].key) ++end;
+    const uint64_t from = edges[i].key >> 32, to = edges[i].key & 0xffffffffu;
+    if (from < to) {
+      const uint64_t reverse = (to << 32) | from;
+      auto match = std::lower_bound(edges.begin(), edges.end(), DirectedEdge{reverse, 0});
+      for (size_t j = i; j < end && match != edges.end() && match->key == reverse; ++j, ++match) {
+        neighbour[edges[j].corner] = match->corner / 3;
+        neighbour[match->corner] = edges[j].corner / 3;
+      }
     }
-    return -1;
-  };
+    i = end;
+  }
+  return neighbour;
+}
+
+// Groups: for each corner, the fan of faces around its vertex reachable through shared
+// edges that has the same UV orientation.
+// Faces are changed only in `preserving`, for faces with no UV direction of their own.
+MikkGroups mikkGroups(const MikkMesh& m, std::vector<MikkFace>& faces,
+                      const std::vector<uint32_t>& neighbour) {
+  MikkGroups out;
+  std::vector<MikkGroup>& groups = out.groups;
+  std::vector<uint32_t>& groupFaces = out.groupFaces;
+  std::vector<int64_t>& groupOfCorner = out.groupOfCorner;
+  groupOfCorner.assign(3 * m.faceCount(), -1);
   std::vector<uint32_t> pending;
-  for (size_t f = 0; f < faceCount; ++f) {
+  for (size_t f = 0; f < m.faceCount(); ++f) {
     if (faces[f].degenerate || faces[f].groupWithAny) continue;
     for (int i = 0; i < 3; ++i) {
       if (groupOfCorner[3 * f + i] != -1) continue;
       const int64_t groupId = int64_t(groups.size());
-      groups.push_back({weldOfCorner(3 * f + i), faces[f].preserving, uint32_t(groupFaces.size())});
+      groups.push_back({m.weldOfCorner(3 * f + i), faces[f].preserving, uint32_t(groupFaces.size())});
       groupFaces.push_back(uint32_t(f));
       groupOfCorner[3 * f + i] = groupId;
       pending.assign({neighbour[3 * f + i], neighbour[3 * f + (i + 2) % 3]});
       while (!pending.empty()) {
         const uint32_t g = pending.back();
         pending.pop_back();
-        if (g == kNone) continue;
+        if (g == kNoFace) continue;
         const MikkGroup& group = groups[size_t(groupId)];
-        const int k = cornerOfWeld(g, group.representative);
+        const int k = m.cornerOfWeld(g, group.representative);
         if (k < 0 || groupOfCorner[3 * g + k] != -1) continue;
         MikkFace& face = faces[g];
         if (face.groupWithAny && groupOfCorner[3 * g] == -1 && groupOfCorner[3 * g + 1] == -1 &&
@@ -286,26 +305,30 @@ void computeTangentsMikk(Mesh& mesh) {
       }
     }
   }
+  return out;
+}
 
-  // A group's tangent: its faces' ∂P/∂u projected into the vertex's tangent plane,
-  // weighted by the face's angle at the vertex (measured in that plane too).
-  std::vector<glm::vec4> groupTangent(groups.size());
-  for (size_t gi = 0; gi < groups.size(); ++gi) {
-    const MikkGroup& group = groups[gi];
+// A group's tangent: its faces' ∂P/∂u projected into the vertex's tangent plane,
+// weighted by the face's angle at the vertex (measured in that plane too).
+std::vector<glm::vec4> mikkGroupTangents(const MikkMesh& m, const std::vector<MikkFace>& faces,
+                                         const MikkGroups& g) {
+  std::vector<glm::vec4> groupTangent(g.groups.size());
+  for (size_t gi = 0; gi < g.groups.size(); ++gi) {
+    const MikkGroup& group = g.groups[gi];
     const uint32_t end =
-        gi + 1 < groups.size() ? groups[gi + 1].firstFace : uint32_t(groupFaces.size());
+        gi + 1 < g.groups.size() ? g.groups[gi + 1].firstFace : uint32_t(g.groupFaces.size());
     dvec3 sum(0), anyNormal(0, 0, 1);
     for (uint32_t i = group.firstFace; i < end; ++i) {
-      const uint32_t f = groupFaces[i];
+      const uint32_t f = g.groupFaces[i];
       if (faces[f].groupWithAny) continue;
-      const int k = cornerOfWeld(f, group.representative);
-      const uint32_t* tri = &mesh.indices[3 * f];
-      const dvec3 n = normals[tri[k]];
+      const int k = m.cornerOfWeld(f, group.representative);
+      const uint32_t* tri = &m.mesh.indices[3 * f];
+      const dvec3 n = m.normals[tri[k]];
       anyNormal = n;
       const auto project = [&](const dvec3& v) { return normalizedOrZero(v - n * glm::dot(n, v)); };
-      const dvec3 p1(mesh.positions[tri[k]]);
-      const dvec3 toPrevious = project(dvec3(mesh.positions[tri[(k + 2) % 3]]) - p1);
-      const dvec3 toNext = project(dvec3(mesh.positions[tri[(k + 1) % 3]]) - p1);
+      const dvec3 p1(m.mesh.positions[tri[k]]);
+      const dvec3 toPrevious = project(dvec3(m.mesh.positions[tri[(k + 2) % 3]]) - p1);
+      const dvec3 toNext = project(dvec3(m.mesh.positions[tri[(k + 1) % 3]]) - p1);
       const double angle = std::acos(std::clamp(glm::dot(toPrevious, toNext), -1.0, 1.0));
       sum += angle * project(faces[f].unitDpdu);
     }
@@ -314,27 +337,36 @@ void computeTangentsMikk(Mesh& mesh) {
     groupTangent[gi] =
         tangent == dvec3(0) ? fallbackTangent(anyNormal, w) : glm::vec4(glm::vec3(tangent), w);
   }
+  return groupTangent;
+}
 
-  // Per-corner result; ungrouped corners borrow from a grouped corner of the same vertex.
-  std::vector<glm::vec4> cornerTangent(3 * faceCount);
-  std::vector<int64_t> groupOfWeld(mesh.vertexCount(), -1);
-  for (size_t c = 0; c < 3 * faceCount; ++c) {
-    if (groupOfCorner[c] >= 0 && groupOfWeld[weldOfCorner(c)] < 0) {
-      groupOfWeld[weldOfCorner(c)] = groupOfCorner[c];
+// Per-corner result; ungrouped corners borrow from a grouped corner of the same vertex.
+std::vector<glm::vec4> mikkCornerTangents(const MikkMesh& m, const MikkGroups& g,
+                                          const std::vector<glm::vec4>& groupTangent) {
+  std::vector<glm::vec4> cornerTangent(3 * m.faceCount());
+  std::vector<int64_t> groupOfWeld(m.mesh.vertexCount(), -1);
+  for (size_t c = 0; c < 3 * m.faceCount(); ++c) {
+    if (g.groupOfCorner[c] >= 0 && groupOfWeld[m.weldOfCorner(c)] < 0) {
+      groupOfWeld[m.weldOfCorner(c)] = g.groupOfCorner[c];
     }
   }
-  for (size_t c = 0; c < 3 * faceCount; ++c) {
-    int64_t g = groupOfCorner[c];
-    if (g < 0) g = groupOfWeld[weldOfCorner(c)];
-    cornerTangent[c] = g >= 0 ? groupTangent[size_t(g)] : fallbackTangent(normals[mesh.indices[c]]);
+  for (size_t c = 0; c < 3 * m.faceCount(); ++c) {
+    int64_t group = g.groupOfCorner[c];
+    if (group < 0) group = groupOfWeld[m.weldOfCorner(c)];
+    cornerTangent[c] = group >= 0 ? groupTangent[size_t(group)]
+                                  : fallbackTangent(m.normals[m.mesh.indices[c]]);
   }
+  return cornerTangent;
+}
 
-  // One tangent per vertex: corners of one vertex that disagree get their own copy.
+// One tangent per vertex: corners of one vertex that disagree get their own copy.
+void assignVertexTangents(Mesh& mesh, const std::vector<dvec3>& normals,
+                          const std::vector<glm::vec4>& cornerTangent) {
   const size_t originalVertexCount = mesh.vertexCount();
   mesh.tangents.assign(originalVertexCount, glm::vec4(0));
   std::vector<bool> assigned(originalVertexCount, false);
   std::unordered_map<uint32_t, std::vector<uint32_t>> copies;  // original → duplicates
-  for (size_t c = 0; c < 3 * faceCount; ++c) {
+  for (size_t c = 0; c < cornerTangent.size(); ++c) {
     const uint32_t v = mesh.indices[c];
     const glm::vec4& t = cornerTangent[c];
     if (!assigned[v]) {
@@ -365,6 +397,28 @@ void computeTangentsMikk(Mesh& mesh) {
   for (size_t v = 0; v < originalVertexCount; ++v) {
     if (!assigned[v]) mesh.tangents[v] = fallbackTangent(normals[v]);  // unused vertex
   }
+}
+
+}  // namespace
+
+void computeTangentsMikk(Mesh& mesh) {
+  const std::vector<dvec3> normals = unitVertexNormals(mesh);
+  if (mesh.uvs.empty()) {
+    warnOnce(mesh.name + ": no texture coordinates, tangents are arbitrary");
+    mesh.tangents.resize(mesh.vertexCount());
+    for (size_t v = 0; v < normals.size(); ++v) mesh.tangents[v] = fallbackTangent(normals[v]);
+    return;
+  }
+  const std::vector<uint32_t> weldOfVertex = weldVertices(mesh, normals);
+  std::vector<glm::vec4> cornerTangent;
+  {
+    const MikkMesh m{mesh, normals, weldOfVertex};
+    std::vector<MikkFace> faces = mikkFaces(m);                     // UV derivatives
+    const std::vector<uint32_t> neighbour = mikkNeighbours(m, faces);  // adjacency
+    const MikkGroups groups = mikkGroups(m, faces, neighbour);      // fans of one orientation
+    cornerTangent = mikkCornerTangents(m, groups, mikkGroupTangents(m, faces, groups));
+  }
+  assignVertexTangents(mesh, normals, cornerTangent);  // splits vertices whose corners differ
 }
 
 TangentDifference compareTangents(const Mesh& a, const Mesh& b) {

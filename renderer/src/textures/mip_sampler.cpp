@@ -299,6 +299,116 @@ void accumulateStored(int channels, const MipSampler::Level& level, MipSampler::
   }
 }
 
+// The footprint ellipse (the pixel-to-pixel derivatives span its diameters): axis lengths
+// from the eigenvalues of Σ = dx dxᵀ + dy dyᵀ, the major axis along the larger one's vector.
+// The minor axis as |det J| / major (det Σ = det J²): no cancellation for thin ellipses.
+struct Footprint {
+  float a, b, c, large;  // Σ = [a b; b c], its larger eigenvalue
+  float major, minor, aspect;
+};
+
+Footprint footprintEllipse(float dsdx, float dtdx, float dsdy, float dtdy, int maxAnisotropy) {
+  Footprint f;
+  f.a = dsdx * dsdx + dsdy * dsdy;
+  f.b = dsdx * dtdx + dsdy * dtdy;
+  f.c = dtdx * dtdx + dtdy * dtdy;
+  const float root = std::sqrt((f.a - f.c) * (f.a - f.c) + 4.0f * f.b * f.b);
+  f.large = 0.5f * (f.a + f.c + root);
+  constexpr float kTiny = 1e-8f;  // a point lookup is a tiny, round footprint
+  f.major = std::max(std::sqrt(f.large), kTiny);
+  f.minor = std::max(std::fabs(dsdx * dtdy - dsdy * dtdx) / f.major, kTiny);
+  f.major = std::min(f.major, 1000.0f);
+  f.minor = std::min(f.minor, f.major);
+
+  // At most maxAniso times longer than wide: beyond that the filter widens.
+  const float maxAniso = float(std::max(1, maxAnisotropy));
+  f.aspect = f.major / f.minor;
+  if (f.aspect > maxAniso) {
+    // Between widening the minor axis (blur) and shortening the major one (aliasing): the
+    // major axis halfway, as OIIO's default ("conservative") filter does.
+    f.major = 0.5f * (f.major + f.minor * maxAniso);
+    f.minor = f.major / maxAniso;
+    f.aspect = maxAniso;
+  }
+  return f;
+}
+
+// Levels: the first whose texels are at least as wide as the minor axis, blended with the
+// one above it by how far the width is from one texel (linear in width, as OIIO). Magnified
+// footprints need fewer probes: `f->aspect` shrinks to what level 0 can resolve.
+void chooseLevels(const std::vector<MipSampler::Level>& levels, int maxAnisotropy, Footprint* f,
+                  int lv[2], float lw[2]) {
+  const float maxAniso = float(std::max(1, maxAnisotropy));
+  const float major = f->major, minor = f->minor;
+  const int count = int(levels.size());
+  lv[0] = lv[1] = count - 1;
+  lw[0] = 1.0f;
+  lw[1] = 0.0f;
+  for (int m = 0; m < count; ++m) {
+    const float texels = minor * float(std::min(levels[size_t(m)].width, levels[size_t(m)].height));
+    if (texels <= 1.0f) {
+      if (m == 0) {
+        lv[0] = lv[1] = 0;
+        // Magnified: probes closer than half a texel of level 0 are wasted.
+        const float r = float(std::max(levels[0].width, levels[0].height));
+        if (minor * r < 0.5f) f->aspect = std::clamp(major * r * 2.0f, 1.0f, maxAniso);
+      } else {
+        lv[0] = m - 1;
+        lv[1] = m;
+        const float blend = std::clamp(2.0f * texels - 1.0f, 0.0f, 1.0f);
+        lw[0] = 1.0f - blend;
+        lw[1] = blend;
+      }
+      break;
+    }
+  }
+}
+
+// Probes along the major axis, up to ±(major − minor), Gaussian-weighted when three or more.
+struct Probes {
+  int n = 1;
+  float pos[32], weight[32];
+  float stepS = 0.0f, stepT = 0.0f;  // from the centre to the last probe, in (s, t)
+};
+
+void probesAlongMajorAxis(const Footprint& f, Probes* p) {
+  const float major = f.major, minor = f.minor, aspect = f.aspect;
+  const float a = f.a, b = f.b, c = f.c, large = f.large;
+  const int probes = std::max(1, int(2.0f * aspect - 1.0f));
+  const float reach = major - minor;
+  float* pos = p->pos;
+  float* weight = p->weight;
+  const int n = std::min(probes, 32);
+  p->n = n;
+  if (n == 1) {
+    pos[0] = 0.0f, weight[0] = 1.0f;
+  } else if (n == 2) {
+    pos[0] = -0.5f, pos[1] = 0.5f, weight[0] = weight[1] = 0.5f;
+  } else {
+    const float scale = major / (2.0f * reach);
+    float sum = 0.0f;
+    for (int i = 0; i < n; ++i) {
+      pos[i] = 2.0f * (float(i) + 0.5f) / float(n) - 1.0f;
+      const float x = pos[i] * scale;
+      weight[i] = std::exp(-2.0f * x * x);
+      sum += weight[i];
+    }
+    for (int i = 0; i < n; ++i) weight[i] /= sum;
+  }
+  // The major axis: the larger eigenvalue's vector (only needed with several probes).
+  p->stepS = p->stepT = 0.0f;
+  if (n > 1) {
+    float ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
+    const float elen = std::sqrt(ex * ex + ey * ey);
+    if (elen > 0)
+      ex /= elen, ey /= elen;
+    else
+      ex = 1, ey = 0;
+    p->stepS = ex * reach;
+    p->stepT = ey * reach;
+  }
+}
+
 }  // namespace
 
 void MipSampler::accumulate(const Level& level, const Options& opt, bool bicubic, float x, float y,
@@ -355,87 +465,16 @@ void MipSampler::lookup(const Options& opt, float s, float t, float dsdx, float 
   const int64_t naturalT =
       int64_t(1.0f / std::max(std::max(std::fabs(dtdx), std::fabs(dtdy)), 1e-8f));
 
-  // The footprint ellipse (the pixel-to-pixel derivatives span its diameters): axis lengths
-  // from the eigenvalues of Σ = dx dxᵀ + dy dyᵀ, the major axis along the larger one's vector.
-  // The minor axis as |det J| / major (det Σ = det J²): no cancellation for thin ellipses.
-  const float a = dsdx * dsdx + dsdy * dsdy, b = dsdx * dtdx + dsdy * dtdy,
-              c = dtdx * dtdx + dtdy * dtdy;
-  const float root = std::sqrt((a - c) * (a - c) + 4.0f * b * b);
-  const float large = 0.5f * (a + c + root);
-  constexpr float kTiny = 1e-8f;  // a point lookup is a tiny, round footprint
-  float major = std::max(std::sqrt(large), kTiny);
-  float minor = std::max(std::fabs(dsdx * dtdy - dsdy * dtdx) / major, kTiny);
-  major = std::min(major, 1000.0f);
-  minor = std::min(minor, major);
-
-  // At most maxAniso times longer than wide: beyond that the filter widens.
-  const float maxAniso = float(std::max(1, opt.maxAniso));
-  float aspect = major / minor;
-  if (aspect > maxAniso) {
-    // Between widening the minor axis (blur) and shortening the major one (aliasing): the
-    // major axis halfway, as OIIO's default ("conservative") filter does.
-    major = 0.5f * (major + minor * maxAniso);
-    minor = major / maxAniso;
-    aspect = maxAniso;
-  }
-
-  // Levels: the first whose texels are at least as wide as the minor axis, blended with the
-  // one above it by how far the width is from one texel (linear in width, as OIIO).
-  const int count = int(levels_.size());
-  int lv[2] = {count - 1, count - 1};
-  float lw[2] = {1.0f, 0.0f};
-  for (int m = 0; m < count; ++m) {
-    const float texels =
-        minor * float(std::min(levels_[size_t(m)].width, levels_[size_t(m)].height));
-    if (texels <= 1.0f) {
-      if (m == 0) {
-        lv[0] = lv[1] = 0;
-        // Magnified: probes closer than half a texel of level 0 are wasted.
-        const float r = float(std::max(levels_[0].width, levels_[0].height));
-        if (minor * r < 0.5f) aspect = std::clamp(major * r * 2.0f, 1.0f, maxAniso);
-      } else {
-        lv[0] = m - 1;
-        lv[1] = m;
-        const float blend = std::clamp(2.0f * texels - 1.0f, 0.0f, 1.0f);
-        lw[0] = 1.0f - blend;
-        lw[1] = blend;
-      }
-      break;
-    }
-  }
-
-  // Probes along the major axis, up to ±(major − minor), Gaussian-weighted when three or more.
-  const int probes = std::max(1, int(2.0f * aspect - 1.0f));
-  const float reach = major - minor;
-  float pos[32], weight[32];
-  const int n = std::min(probes, 32);
-  if (n == 1) {
-    pos[0] = 0.0f, weight[0] = 1.0f;
-  } else if (n == 2) {
-    pos[0] = -0.5f, pos[1] = 0.5f, weight[0] = weight[1] = 0.5f;
-  } else {
-    const float scale = major / (2.0f * reach);
-    float sum = 0.0f;
-    for (int i = 0; i < n; ++i) {
-      pos[i] = 2.0f * (float(i) + 0.5f) / float(n) - 1.0f;
-      const float x = pos[i] * scale;
-      weight[i] = std::exp(-2.0f * x * x);
-      sum += weight[i];
-    }
-    for (int i = 0; i < n; ++i) weight[i] /= sum;
-  }
-  // The major axis: the larger eigenvalue's vector (only needed with several probes).
-  float stepS = 0.0f, stepT = 0.0f;
-  if (n > 1) {
-    float ex = a >= c ? large - c : b, ey = a >= c ? b : large - a;
-    const float elen = std::sqrt(ex * ex + ey * ey);
-    if (elen > 0)
-      ex /= elen, ey /= elen;
-    else
-      ex = 1, ey = 0;
-    stepS = ex * reach;
-    stepT = ey * reach;
-  }
+  Footprint footprint = footprintEllipse(dsdx, dtdx, dsdy, dtdy, opt.maxAniso);
+  int lv[2];
+  float lw[2];
+  chooseLevels(levels_, opt.maxAniso, &footprint, lv, lw);
+  Probes probes;
+  probesAlongMajorAxis(footprint, &probes);
+  const int n = probes.n;
+  const float* pos = probes.pos;
+  const float* weight = probes.weight;
+  const float stepS = probes.stepS, stepT = probes.stepT;
 
   if (opt.stochasticLevels && lw[0] > 0.0f && lw[1] > 0.0f) {
     // One of the two levels, with the probability of its weight (the filter's expectation).
