@@ -19,6 +19,9 @@ target_compile_definitions(relief_core PUBLIC
   RELIEF_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/lib/relief/materials")
 target_compile_definitions(relief_core PRIVATE RELIEF_BUILD_PLUGIN_DIR="${RELIEF_PLUGIN_OUTPUT_DIR}")
 target_compile_options(relief_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# report.html's template, stylesheet and script, compiled in (regress/report.cpp) and installed.
+include(${PROJECT_SOURCE_DIR}/cmake/ReportFiles.cmake)
+relief_embed_files(relief_core report_files FILES ${RELIEF_REPORT_FILES})
 
 add_executable(relief ${RELIEF_CLI_SOURCES})
 target_link_libraries(relief PRIVATE relief_core CLI11::CLI11)

@@ -3,7 +3,9 @@
 // pixels (the page's own script sets <body data-images-ok="true">, read back with --dump-dom),
 // nothing on the console (--enable-logging=stderr --v=0 prints each console message as a
 // "CONSOLE" line), and a screenshot that is not blank. A second test breaks a report on
-// purpose (a missing image, a console error) to show the checks can fail.
+// purpose (a missing image, a console error) to show the checks can fail. RegressReportPage
+// needs no browser: the page is share/report/page.html filled in with the one stylesheet the
+// study index uses too (tests/scripts checks the study side) and results.json embedded.
 //
 // Chromium is Debian's `chromium` package (scripts/install-deps.sh). Without it these tests
 // FAIL, saying so: a skipped browser test would pass CI with the page never looked at.
@@ -12,6 +14,7 @@
 #include <set>
 
 #include "regress/regress_helpers.h"
+#include "regress/report.h"
 #include "render/image_io.h"
 #include "support/cli_helpers.h"
 
@@ -87,6 +90,44 @@ fs::path makeReport(const TempDir& dir) {
   const ProcessResult r = runRelief({"regress", path, "-o", (dir / "out").string()}, 120);
   EXPECT_EQ(r.exitCode, 1) << "one case was changed on purpose: " << r.describe();
   return dir / "out" / "report.html";
+}
+
+// The text between `open` and the next `close` after it, or "" when `open` is missing.
+std::string between(const std::string& text, const std::string& open, const std::string& close) {
+  const size_t start = text.find(open);
+  if (start == std::string::npos) return "";
+  const size_t end = text.find(close, start + open.size());
+  return text.substr(start + open.size(), end - start - open.size());
+}
+
+TEST(RegressReportPage, UsesTheSharedStylesheetAndEmbedsResultsJson) {
+  TempDir dir("relief-report-page");
+  const fs::path report = makeReport(dir);
+  const std::string html = readFileBytes(report);
+  const fs::path share = fs::path(RELIEF_SOURCE_DIR) / "share" / "report";
+  const std::string css = readFileBytes(share / "report.css");
+  ASSERT_FALSE(css.empty());
+  EXPECT_EQ(between(html, "<style>", "</style>"), css);
+  EXPECT_EQ(html.find("<style>", html.find("<style>") + 1), std::string::npos) << "one <style>";
+  EXPECT_NE(html.find(readFileBytes(share / "report.js")), std::string::npos);
+  EXPECT_NE(html.find("<body class=\"regress\">"), std::string::npos);
+  EXPECT_EQ(html.find("{{"), std::string::npos) << "a placeholder left unfilled";
+  const std::string data =
+      between(html, "<script type=\"application/json\" id=\"report-data\">", "</script>");
+  ASSERT_FALSE(data.empty());
+  EXPECT_EQ(json::parse(data), json::parse(readFileBytes(dir / "out" / "results.json")));
+  // The markup's classes are the stylesheet's.
+  for (const char* cls : {"summary", "badge", "case", "images", "failures", "meta"}) {
+    EXPECT_NE(html.find("class=\"" + std::string(cls)), std::string::npos) << cls;
+    EXPECT_NE(css.find("." + std::string(cls)), std::string::npos) << cls;
+  }
+}
+
+TEST(RegressReportPage, FillTemplateReplacesEachPlaceholderOnce) {
+  EXPECT_EQ(regress::fillTemplate("a{{x}}b{{y}}{{x}}", {{"x", "<1>"}, {"y", "{{x}}"}}),
+            "a<1>b{{x}}<1>");
+  EXPECT_EQ(regress::fillTemplate("no fields", {}), "no fields");
+  EXPECT_THROW(regress::fillTemplate("{{missing}}", {{"x", ""}}), std::logic_error);
 }
 
 TEST(RegressReportBrowser, ReportRendersInHeadlessChromium) {

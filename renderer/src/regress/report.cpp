@@ -8,12 +8,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "compare/metrics.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "render/image_io.h"
+#include "report_files.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -102,57 +105,6 @@ std::string perfText(const CaseResult& r) {
          fmt(", flagged above %.2gx", r.spec->perfFactor) + fmt(" + %.2g s)", r.spec->perfSlack);
 }
 
-const char* kCss = R"CSS(
-body { font: 14px/1.45 system-ui, -apple-system, "DejaVu Sans", sans-serif; margin: 24px;
-       color: #1d1d1f; background: #fafafa; }
-h1 { font-size: 22px; margin: 0 0 8px; }
-h2 { font-size: 17px; margin: 0 0 6px; }
-.summary { padding: 12px 16px; border-radius: 8px; margin: 12px 0 20px; font-size: 16px; }
-.summary.pass { background: #e3f4e6; border: 1px solid #7cc38a; }
-.summary.fail { background: #fbe4e2; border: 1px solid #e0867b; }
-.meta { color: #555; font-size: 12.5px; }
-table { border-collapse: collapse; margin: 8px 0; }
-th, td { border-bottom: 1px solid #ddd; padding: 3px 10px 3px 0; text-align: left;
-         vertical-align: top; }
-th { font-weight: 600; }
-.badge { display: inline-block; min-width: 38px; text-align: center; padding: 1px 6px;
-         border-radius: 4px; font-weight: 700; font-size: 12px; color: #fff; }
-.badge.pass { background: #2e8b46; } .badge.fail { background: #c0392b; }
-.badge.slow { background: #c77c0e; } .badge.info { background: #888; }
-section.case { background: #fff; border: 1px solid #ddd; border-radius: 8px; padding: 12px 16px;
-               margin: 16px 0; }
-section.case.fail { border-left: 6px solid #c0392b; }
-section.case.slow { border-left: 6px solid #c77c0e; }
-section.case.pass { border-left: 6px solid #2e8b46; }
-.failures { color: #a12a1f; margin: 6px 0; white-space: pre-wrap; }
-.images { display: flex; flex-wrap: wrap; gap: 12px; margin: 10px 0; }
-figure { margin: 0; }
-figure img { width: 192px; image-rendering: pixelated; border: 1px solid #ccc;
-             background: #222; display: block; }
-figcaption { font-size: 12px; color: #444; max-width: 192px; }
-.legend span { display: inline-block; width: 10px; height: 10px; margin: 0 2px 0 8px;
-               vertical-align: middle; border: 1px solid #999; }
-td.no { color: #a12a1f; font-weight: 600; } td.yes { color: #2e8b46; }
-td.info { color: #888; }
-code { font-size: 12.5px; }
-)CSS";
-
-// Every <img> loaded with pixels → <body data-images-ok="true">; otherwise the broken ones are
-// listed in data-images-broken. Read back by tests/regress (headless Chromium).
-const char* kScript = R"JS(
-window.addEventListener('load', function () {
-  var images = document.images, loaded = 0, broken = [];
-  for (var i = 0; i < images.length; i++) {
-    if (images[i].complete && images[i].naturalWidth > 0) loaded++;
-    else broken.push(images[i].getAttribute('src'));
-  }
-  document.body.setAttribute('data-images-total', String(images.length));
-  document.body.setAttribute('data-images-loaded', String(loaded));
-  if (broken.length) document.body.setAttribute('data-images-broken', broken.join(' '));
-  document.body.setAttribute('data-images-ok', broken.length ? 'false' : 'true');
-});
-)JS";
-
 void caseSection(std::ostringstream& h, const CaseResult& r) {
   const RegressionCase& c = *r.spec;
   const std::string cls = statusClass(r);
@@ -164,8 +116,7 @@ void caseSection(std::ostringstream& h, const CaseResult& r) {
     << "</div>\n";
   if (!r.passed) h << "<div class=\"failures\">" << escapeXml(failureMessage(r)) << "</div>\n";
   if (r.perfFlag)
-    h << "<div class=\"failures\" style=\"color:#8a5606\">Performance regression (reported, not "
-         "failed): "
+    h << "<div class=\"failures slow\">Performance regression (reported, not failed): "
       << escapeXml(perfText(r)) << "</div>\n";
   if (r.sceneChanged)
     h << "<div class=\"meta\">The scene differs from the one the reference was made from (hash "
@@ -303,6 +254,61 @@ std::vector<const CaseResult*> reportOrder(const std::vector<CaseResult>& result
   return order;
 }
 
+std::string fillTemplate(std::string_view text,
+                         const std::map<std::string, std::string>& fields) {
+  std::string out;
+  size_t pos = 0;
+  for (;;) {
+    const size_t open = text.find("{{", pos);
+    if (open == std::string_view::npos) break;
+    const size_t close = text.find("}}", open + 2);
+    if (close == std::string_view::npos) break;
+    const std::string name(text.substr(open + 2, close - open - 2));
+    const auto field = fields.find(name);
+    if (field == fields.end()) throw std::logic_error("page template: no field '" + name + "'");
+    out.append(text.substr(pos, open - pos)).append(field->second);
+    pos = close + 2;
+  }
+  return out.append(text.substr(pos));
+}
+
+namespace {
+
+std::string scriptSafeJson(const json& data) {
+  // `<` only occurs inside JSON strings, where \u003c means the same: no `</script>` or `<!--`
+  // can end the block early. Invalid UTF-8 is replaced rather than thrown over (the report
+  // must still be written).
+  const std::string text = data.dump(-1, ' ', false, json::error_handler_t::replace);
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    if (c == '<')
+      out += "\\u003c";
+    else
+      out += c;
+  }
+  return out;
+}
+
+std::string reportFile(std::string_view name) {
+  const std::string_view contents = embedded::report_files(name);
+  if (contents.empty())
+    throw std::logic_error("report file " + std::string(name) + " not embedded");
+  return std::string(contents);
+}
+
+std::string htmlPage(const std::string& page, const std::string& title,
+                     const std::string& content, const json& data) {
+  return fillTemplate(reportFile("page.html"), {{"title", escapeXml(title)},
+                                                {"page", page},
+                                                {"style", reportFile("report.css")},
+                                                {"content", content},
+                                                {"data", scriptSafeJson(data)},
+                                                {"script", reportFile("report.js")}});
+}
+
+}  // namespace
+
 std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& results) {
   int failed = 0, slow = 0;
   for (const auto& r : results) {
@@ -311,12 +317,6 @@ std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& result
   }
   const int passed = int(results.size()) - failed;
   std::ostringstream h;
-  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
-    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-    << "<link rel=\"icon\" href=\"data:,\">\n"
-    << "<title>relief regress: " << escapeXml(run.suiteName) << " — "
-    << (failed ? "FAILED" : "passed") << "</title>\n<style>" << kCss
-    << "</style>\n</head>\n<body>\n";
   h << "<h1>relief regress: " << escapeXml(run.suiteName) << "</h1>\n";
   h << "<div class=\"summary " << (failed ? "fail" : "pass") << "\" id=\"summary\"><b>"
     << (failed ? "FAILED" : "PASSED") << "</b> &mdash; " << results.size() << " cases: " << passed
@@ -343,9 +343,10 @@ std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& result
   h << "</table>\n";
   for (const CaseResult* r : reportOrder(results)) caseSection(h, *r);
   h << "<div class=\"meta\">How the checks work: tests/regression/README.md. Command: <code>"
-    << escapeXml(run.command) << "</code></div>\n";
-  h << "<script>" << kScript << "</script>\n</body></html>\n";
-  return h.str();
+    << escapeXml(run.command) << "</code></div>";
+  const std::string title =
+      "relief regress: " + run.suiteName + " — " + (failed ? "FAILED" : "passed");
+  return htmlPage("regress", title, h.str(), resultsJson(run, results));
 }
 
 std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results) {

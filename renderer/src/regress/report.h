@@ -1,18 +1,22 @@
 // What `relief regress` leaves in its output folder:
 //   report.html    summary at the top (passed / failed / performance flags / time), failing
 //                  cases first, then per case the reference, the new render, the per-pixel z map
-//                  and the tile-bias map side by side with every check's figures. One file with
-//                  inline CSS and a few lines of script, no external resources; the PNGs sit
-//                  next to it in images/, so it opens from file://. Once every <img> has loaded
-//                  with naturalWidth > 0 the script sets <body data-images-ok="true"> (what the
-//                  browser test reads back).
+//                  and the tile-bias map side by side with every check's figures. One file:
+//                  share/report/page.html filled in, with report.css and report.js inline (the
+//                  files are compiled in; the study index uses the same three) and results.json
+//                  in <script type="application/json" id="report-data">; no external
+//                  resources. The PNGs sit next to it in images/, so it opens from file://.
+//                  Once every <img> has loaded with naturalWidth > 0 the script sets
+//                  <body data-images-ok="true"> (what the browser test reads back).
 //   junit.xml      one <testsuite> with a <testcase> per case, <failure> for failures, for CI.
 //   results.json   every figure, for scripts.
 //   images/        <case>.reference.png, .render.png, .zmap.png, .tiles.png (or .absdiff.png)
 //   renders/       <case>.exr, the new render with all its channels
 #pragma once
 #include <nlohmann/json.hpp>
+#include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "regress/statistics.h"
@@ -52,6 +56,11 @@ void writeCaseImages(const std::string& outDir, CaseResult& result, const Image&
 // The order the report lists cases in: failed, then performance-flagged, then passed, each in
 // suite order.
 std::vector<const CaseResult*> reportOrder(const std::vector<CaseResult>& results);
+
+// `text` with each {{name}} replaced by fields[name] (inserted as is: the caller escapes).
+// A placeholder without a field is a std::logic_error. scripts/study_charts/page.py fills the
+// same template the same way.
+std::string fillTemplate(std::string_view text, const std::map<std::string, std::string>& fields);
 
 std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& results);
 std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results);
