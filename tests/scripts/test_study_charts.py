@@ -1,4 +1,5 @@
-"""Tests of scripts/study_charts.py (the `relief study` charts and report).
+"""Tests of scripts/study_charts.py and its package scripts/study_charts/ (the
+`relief study` charts and report).
 
 Run with Debian's Python, which has matplotlib and numpy:
     /usr/bin/python3 -m unittest discover -s tests/scripts -v
@@ -23,7 +24,11 @@ import numpy as np  # noqa: E402
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "scripts"))
 
-import study_charts  # noqa: E402
+from study_charts import analysis, cli, page, results  # noqa: E402
+from study_charts.charts import common  # noqa: E402
+
+SOURCE = os.path.normpath(os.path.join(HERE, "..", ".."))
+SHARE = os.path.join(SOURCE, "share", "report")
 
 COLUMNS = (
     "key,method,spp,dicing_rate,step,amplitude,elevation_deg,frequency,"
@@ -112,7 +117,7 @@ def synthetic_rows():
 def run_main(argv):
     out, err = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-        code = study_charts.main(argv)
+        code = cli.main(argv)
     return code, out.getvalue(), err.getvalue()
 
 
@@ -121,26 +126,26 @@ class ParetoFrontTest(unittest.TestCase):
         points = [(1, 5), (2, 3), (2, 4), (3, 3), (4, 1), (5, 2), (0.5, 10),
                   (None, 0)]
         # (0.5, 10), (1, 5), (2, 3), (4, 1) in time order.
-        self.assertEqual(study_charts.pareto_front(points), [6, 0, 1, 4])
+        self.assertEqual(analysis.pareto_front(points), [6, 0, 1, 4])
 
     def test_ties(self):
         # Same time: only the smaller error.  Same error: only the faster.
         points = [(2, 4), (2, 3), (1, 6), (3, 3), (0.5, 6)]
-        self.assertEqual(study_charts.pareto_front(points), [4, 1])
+        self.assertEqual(analysis.pareto_front(points), [4, 1])
 
     def test_duplicates_keep_first(self):
         points = [(3, 1), (1, 2), (1, 2), (3, 1)]
-        self.assertEqual(study_charts.pareto_front(points), [1, 0])
+        self.assertEqual(analysis.pareto_front(points), [1, 0])
 
     def test_single_and_empty(self):
-        self.assertEqual(study_charts.pareto_front([(7, 0.1)]), [0])
-        self.assertEqual(study_charts.pareto_front([]), [])
+        self.assertEqual(analysis.pareto_front([(7, 0.1)]), [0])
+        self.assertEqual(analysis.pareto_front([]), [])
 
     def test_missing_and_non_finite_never_on_front(self):
         points = [(None, None), (math.nan, 0.0), (1.0, math.nan),
                   (0.0, None), (math.inf, 0.0), (5.0, 5.0)]
-        self.assertEqual(study_charts.pareto_front(points), [5])
-        self.assertEqual(study_charts.pareto_front([(None, 1)]), [])
+        self.assertEqual(analysis.pareto_front(points), [5])
+        self.assertEqual(analysis.pareto_front([(None, 1)]), [])
 
 
 class BestUnderBudgetTest(unittest.TestCase):
@@ -155,7 +160,7 @@ class BestUnderBudgetTest(unittest.TestCase):
     ]
 
     def best(self, budget):
-        row = study_charts.best_under_budget(self.ROWS, budget, "t", "e")
+        row = analysis.best_under_budget(self.ROWS, budget, "t", "e")
         return None if row is None else row["key"]
 
     def test_budgets(self):
@@ -167,20 +172,20 @@ class BestUnderBudgetTest(unittest.TestCase):
 
     def test_budget_below_every_time(self):
         self.assertIsNone(self.best(0.1))
-        self.assertIsNone(study_charts.best_under_budget([], 10, "t", "e"))
+        self.assertIsNone(analysis.best_under_budget([], 10, "t", "e"))
 
 
 class SeriesTest(unittest.TestCase):
     def test_fix_and_step_name_their_own_series(self):
         bump = {"method": "bump", "step": 0.001, "fix": "filtered",
                 "dicing_rate": None}
-        self.assertEqual(study_charts.series_name(bump, {"bump"}),
+        self.assertEqual(analysis.series_name(bump, {"bump"}),
                          "bump (step 0.001) [filtered]")
-        self.assertEqual(study_charts.series_label(bump, {"bump"}),
+        self.assertEqual(analysis.series_label(bump, {"bump"}),
                          "bump, step 0.001, filtered")
         plain = {"method": "displacement", "dicing_rate": 2.0, "fix": ""}
-        self.assertEqual(study_charts.series_name(plain, set()), "displacement")
-        self.assertEqual(study_charts.series_label(plain, set()),
+        self.assertEqual(analysis.series_name(plain, set()), "displacement")
+        self.assertEqual(analysis.series_label(plain, set()),
                          "displacement, 2 px/edge")
 
 
@@ -189,7 +194,7 @@ class TickTest(unittest.TestCase):
         cases = {0.05: "0.05", 2: "2", 5000: "5000", 20000: "20k",
                  500000: "500k", 1.5e6: "1.5M", 2e9: "2G"}
         for value, text in cases.items():
-            self.assertEqual(study_charts.short_tick(value), text, value)
+            self.assertEqual(common.short_tick(value), text, value)
 
 
 class SceneSettingTest(unittest.TestCase):
@@ -197,14 +202,14 @@ class SceneSettingTest(unittest.TestCase):
         rows = [{"amplitude": a, "elevation_deg": e}
                 for a in (0.25, 0.5, 1.0, 2.0, 4.0) for e in (4.0, 10.0)]
         self.assertEqual(
-            study_charts.scene_setting(rows, ["amplitude", "elevation_deg"]),
+            analysis.scene_setting(rows, ["amplitude", "elevation_deg"]),
             {"amplitude": 1.0, "elevation_deg": 4.0})
 
     def test_most_common_wins(self):
         rows = [{"amplitude": a} for a in (0.5, 1.0, 2.0, 4.0, 4.0)]
-        self.assertEqual(study_charts.scene_setting(rows, ["amplitude"]),
+        self.assertEqual(analysis.scene_setting(rows, ["amplitude"]),
                          {"amplitude": 4.0})
-        self.assertEqual(study_charts.scene_setting(rows, []), {})
+        self.assertEqual(analysis.scene_setting(rows, []), {})
 
 
 class ReadResultsTest(unittest.TestCase):
@@ -222,7 +227,7 @@ class ReadResultsTest(unittest.TestCase):
             f.write("nan,,b,displacement,16,2,\n")
             f.write("\n")
             f.write("0.25,rerun,a,bump,8,,240x160\n")
-        rows = study_charts.read_results(self.path)
+        rows = results.read_results(self.path)
         self.assertEqual([r["key"] for r in rows], ["a", "b"])
         a, b = rows
         self.assertEqual(a["rmse"], 0.25)           # the last row for "a"
@@ -247,9 +252,9 @@ class ReadResultsTest(unittest.TestCase):
         for text, problem in cases.items():
             with open(self.path, "w") as f:
                 f.write(text)
-            with self.assertRaises(study_charts.StudyInputError,
+            with self.assertRaises(results.StudyInputError,
                                    msg=repr(text)) as ctx:
-                study_charts.read_results(self.path)
+                results.read_results(self.path)
             self.assertIn(problem, str(ctx.exception))
 
 
@@ -378,6 +383,107 @@ class EndToEndTest(unittest.TestCase):
         with open(os.path.join(self.dir, "index.html")) as f:
             page = f.read()
         self.assertEqual(page.count('class="missing">missing<'), len(rows))
+
+
+def style_block(page_text):
+    """The text of a page's one <style> element."""
+    start = page_text.index("<style>") + len("<style>")
+    end = page_text.index("</style>", start)
+    assert page_text.count("<style>") == 1, "one <style> block"
+    return page_text[start:end]
+
+
+def data_block(page_text):
+    """The JSON of a page's <script type="application/json"> block."""
+    opening = '<script type="application/json" id="report-data">'
+    start = page_text.index(opening) + len(opening)
+    return json.loads(page_text[start:page_text.index("</script>", start)])
+
+
+class PageTest(unittest.TestCase):
+    """index.html is the shared template filled in, with the one stylesheet."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.dir = self.tmp.name
+        rows = synthetic_rows()
+        write_csv(os.path.join(self.dir, "results.csv"), rows)
+        write_renders(self.dir, rows)
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def read(self, *parts):
+        with open(os.path.join(*parts), encoding="utf-8") as f:
+            return f.read()
+
+    def test_index_uses_the_shared_stylesheet_and_embeds_the_summary(self):
+        code, _, err = run_main([self.dir, "--quiet"])
+        self.assertEqual(code, 0, err)
+        index = self.read(self.dir, "index.html")
+        self.assertEqual(style_block(index), self.read(SHARE, "report.css"))
+        self.assertIn(self.read(SHARE, "report.js"), index)
+        self.assertIn('<body class="study">', index)
+        self.assertNotIn("{{", index)
+        summary = json.loads(self.read(self.dir, "summary.json"))
+        self.assertEqual(data_block(index), summary)
+        # The page's markup uses classes the stylesheet defines.
+        css = self.read(SHARE, "report.css")
+        for cls in ("charts", "budgets", "grid", "run", "pareto", "part"):
+            self.assertIn(f'class="{cls}', index.replace('class="run pareto',
+                                                         'class="pareto'))
+            self.assertIn(f".{cls}", css)
+
+    def test_entry_script_runs_from_the_source_tree_and_installed(self):
+        import shutil
+        import subprocess
+        script = os.path.join(SOURCE, "scripts", "study_charts.py")
+        env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+        done = subprocess.run([sys.executable, script, self.dir, "--quiet"],
+                              capture_output=True, text=True, env=env)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertEqual(done.stdout, "")
+        source_page = self.read(self.dir, "index.html")
+        # The installed layout: <prefix>/share/relief/{scripts,report}.
+        with tempfile.TemporaryDirectory() as prefix:
+            share = os.path.join(prefix, "share", "relief")
+            os.makedirs(os.path.join(share, "scripts"))
+            shutil.copy(script, os.path.join(share, "scripts"))
+            shutil.copytree(os.path.join(SOURCE, "scripts", "study_charts"),
+                            os.path.join(share, "scripts", "study_charts"),
+                            ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.copytree(SHARE, os.path.join(share, "report"))
+            done = subprocess.run(
+                [sys.executable, os.path.join(share, "scripts",
+                                              "study_charts.py"),
+                 self.dir, "--quiet"],
+                capture_output=True, text=True, env=env, cwd=prefix)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            self.assertEqual(style_block(self.read(self.dir, "index.html")),
+                             style_block(source_page))
+            # Without its share/relief/report the script says what is missing.
+            shutil.rmtree(os.path.join(share, "report"))
+            done = subprocess.run(
+                [sys.executable, os.path.join(share, "scripts",
+                                              "study_charts.py"),
+                 self.dir, "--quiet"],
+                capture_output=True, text=True, env=env, cwd=prefix)
+            self.assertEqual(done.returncode, 1)
+            self.assertIn("page.html", done.stderr)
+            self.assertNotIn("Traceback", done.stderr)
+
+    def test_fill_template(self):
+        self.assertEqual(page.fill_template("a{{x}}b{{y}}{{x}}",
+                                            {"x": "<1>", "y": "{{x}}"}),
+                         "a<1>b{{x}}<1>")
+        with self.assertRaises(ValueError):
+            page.fill_template("{{missing}}", {})
+
+    def test_script_safe_json_cannot_close_the_block(self):
+        data = {"key": "</script><!-- x", "n": 1}
+        text = page.script_safe_json(data)
+        self.assertNotIn("<", text)
+        self.assertEqual(json.loads(text), data)
 
 
 class BadInputTest(unittest.TestCase):

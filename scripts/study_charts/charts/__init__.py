@@ -1,0 +1,1 @@
+"""One module per chart kind; each writes <base>.png and <base>.svg."""
