@@ -254,8 +254,7 @@ std::vector<const CaseResult*> reportOrder(const std::vector<CaseResult>& result
   return order;
 }
 
-std::string fillTemplate(std::string_view text,
-                         const std::map<std::string, std::string>& fields) {
+std::string fillTemplate(std::string_view text, const std::map<std::string, std::string>& fields) {
   std::string out;
   size_t pos = 0;
   for (;;) {
@@ -297,8 +296,8 @@ std::string reportFile(std::string_view name) {
   return std::string(contents);
 }
 
-std::string htmlPage(const std::string& page, const std::string& title,
-                     const std::string& content, const json& data) {
+std::string htmlPage(const std::string& page, const std::string& title, const std::string& content,
+                     const json& data) {
   return fillTemplate(reportFile("page.html"), {{"title", escapeXml(title)},
                                                 {"page", page},
                                                 {"style", reportFile("report.css")},

@@ -13,8 +13,8 @@
 //   images/        <case>.reference.png, .render.png, .zmap.png, .tiles.png (or .absdiff.png)
 //   renders/       <case>.exr, the new render with all its channels
 #pragma once
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
