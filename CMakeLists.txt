@@ -53,12 +53,19 @@ find_package(Threads REQUIRED)
 add_subdirectory(renderer)
 add_subdirectory(materials)
 
-# What relief reads at run time beside its binary (core/install_layout.h): copied into
-# build/share/relief so the build tree has the installed shape, installed to share/relief.
-set(RELIEF_DATA_FILES scripts/study_charts.py)
-foreach(file ${RELIEF_DATA_FILES})
-  configure_file(${file} ${CMAKE_BINARY_DIR}/share/relief/${file} COPYONLY)
-  get_filename_component(folder ${file} DIRECTORY)
+# What relief and its chart script read at run time, beside the binary (core/install_layout.h):
+# copied into build/share/relief, so the build tree has the installed shape, and installed to
+# PREFIX/share/relief. Source folder → folder under share/relief:
+#   scripts/study_charts.py, scripts/study_charts/  →  scripts/
+#   share/report/ (the reports' template, stylesheet and script)  →  report/
+file(GLOB_RECURSE _chart_modules RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/scripts/study_charts/*.py)
+file(GLOB _report_files RELATIVE ${PROJECT_SOURCE_DIR} CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/share/report/*)
+foreach(file scripts/study_charts.py ${_chart_modules} ${_report_files})
+  string(REGEX REPLACE "^share/" "" installed ${file})
+  configure_file(${file} ${CMAKE_BINARY_DIR}/share/relief/${installed} COPYONLY)
+  get_filename_component(folder ${installed} DIRECTORY)
   install(FILES ${file} DESTINATION share/relief/${folder})
 endforeach()
 

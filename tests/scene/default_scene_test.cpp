@@ -1,4 +1,4 @@
-// The default scene is compiled into relief (cmake/EmbedText.cmake), so `relief render` with
+// The default scene is compiled into relief (cmake/EmbedFiles.cmake), so `relief render` with
 // no scene needs no source tree: the embedded text is scenes/default.json's, and loading it
 // gives the scene that loading the file gives.
 #include <gtest/gtest.h>

@@ -3,3 +3,6 @@
 relief_layer(regress
   SOURCES distributions.cpp reference.cpp report.cpp statistics.cpp suite.cpp
   LAYERS compare render scene image core)
+# report.html's template, stylesheet and script, compiled in (report.cpp) and installed.
+include(${PROJECT_SOURCE_DIR}/cmake/ReportFiles.cmake)
+relief_embed_files(relief_regress report_files FILES ${RELIEF_REPORT_FILES})

@@ -114,6 +114,6 @@ nlohmann::json readSceneJson(const std::string& path);
 // take defaultScenePath() (kDefaultSceneName, which names it in messages and stats) for it.
 inline constexpr const char* kDefaultSceneName = "(default scene: scenes/default.json)";
 std::string defaultScenePath();
-const char* defaultSceneJson();  // its text (generated from the file at build time)
+std::string defaultSceneJson();  // its text, compiled in (cmake/EmbedFiles.cmake)
 
 }  // namespace relief

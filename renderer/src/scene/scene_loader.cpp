@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/json_checks.h"
 #include "scene/relief_methods.h"
+#include "scene_files.h"  // generated: scenes/default.json
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
 #include "scene/scene.h"
@@ -70,6 +71,8 @@ size_t Scene::triangleCount() const {
 }
 
 std::string defaultScenePath() { return kDefaultSceneName; }
+
+std::string defaultSceneJson() { return std::string(embedded::scene_files("default.json")); }
 
 namespace {
 

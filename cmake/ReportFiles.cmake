@@ -1,0 +1,9 @@
+# The HTML reports' shared files (share/report): the page template, the one stylesheet and the
+# page script. regress/report.cpp gets them compiled in (relief_embed_files, header
+# report_files.h); scripts/study_charts.py reads them from share/report in the source tree or
+# from share/relief/report beside the chart script once copied or installed (top CMakeLists.txt).
+include(${CMAKE_CURRENT_LIST_DIR}/EmbedFiles.cmake)
+set(RELIEF_REPORT_FILES
+  ${PROJECT_SOURCE_DIR}/share/report/page.html
+  ${PROJECT_SOURCE_DIR}/share/report/report.css
+  ${PROJECT_SOURCE_DIR}/share/report/report.js)
