@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "core/process_memory.h"  // peakMemoryBytes
 #include "render/renderer.h"
 #include "scene/scene.h"
 
@@ -43,9 +44,6 @@ struct SceneOptions {
   // The options as command-line arguments again (the scene first), for batch jobs.
   std::vector<std::string> toArgs() const;
 };
-
-// Peak resident memory of this process so far, in bytes.
-size_t peakMemoryBytes();
 
 // The keys --stats, compare.json, bench and study share for one render's memory:
 // geometry_bytes, embree_bytes, dicing_peak_bytes, texture_bytes and peak_memory_bytes (their

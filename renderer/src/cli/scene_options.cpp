@@ -1,5 +1,3 @@
-#include <sys/resource.h>
-
 #include <filesystem>
 
 #include "cli/commands.h"
@@ -81,12 +79,6 @@ std::vector<std::string> SceneOptions::toArgs() const {
   }
   for (const auto& dir : searchPaths) add("--search-path", std::filesystem::absolute(dir).string());
   return args;
-}
-
-size_t peakMemoryBytes() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return size_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
 }
 
 nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStats& dicing,
