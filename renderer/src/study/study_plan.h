@@ -1,6 +1,6 @@
 // A study: one scene (or several), a reference configuration, and axes to sweep. This file turns a
 // study file into the list of runs (each a scene variant plus render settings) that `relief study`
-// renders; cli/cmd_study.cpp renders them, scores them and writes the results.
+// renders; study/runner.h renders them, scores them and writes the results.
 //
 // Study file (JSON), documented in scenes/studies/README.md:
 //   {"name": "...", "scene": "../flagship.json",            (relative to the study file)
