@@ -270,10 +270,10 @@ json StudyPlan::fingerprint() const {
                 {"dicing_rate", reference.dicingRate}}}};
 }
 
-StudyPlan loadStudy(const std::string& path, bool quick) {
-  StudyPlan plan;
-  plan.studyPath = path;
-  plan.quick = quick;
+namespace {
+
+// The study file's object, its "quick" variant merged over it with --quick; unknown keys warn.
+json readStudyRoot(const std::string& path, bool quick) {
   json root = readSceneJson(path);  // same parser: line and column in syntax errors
   if (!root.is_object()) throw InputError(path + ": a study is a JSON object");
   if (quick && root.contains("quick")) {
@@ -286,28 +286,31 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
                                                 "fixes", "reference", "axes",  "runs"};
     if (!known.count(it.key())) warnOnce(path + ": unknown study key '" + it.key() + "' (ignored)");
   }
-  plan.name = root.value("name", fs::path(path).stem().string());
+  return root;
+}
 
-  // Fixes: named patches for the scenes' relief options and render settings.
-  if (root.contains("fixes")) {
-    plan.fixes = root["fixes"];
-    if (!plan.fixes.is_object()) throw InputError(path + ": \"fixes\" must be an object");
-    for (auto it = plan.fixes.begin(); it != plan.fixes.end(); ++it) {
-      const std::string w = path + ": fixes." + it.key();
-      if (!it.value().is_object()) throw InputError(w + ": expected an object");
-      if (it.key().find_first_of("/\\ ,") != std::string::npos)
-        throw InputError(w + ": a fix name cannot hold '/', '\\', ' ' or ','");
-      for (auto k = it.value().begin(); k != it.value().end(); ++k)
-        if (k.key() != "relief" && k.key() != "render" && k.key() != "methods" &&
-            k.key() != "comment")
-          throw InputError(w + ": unknown key '" + k.key() +
-                           "' (a fix has \"relief\", \"render\", \"methods\")");
-    }
+// "fixes": named patches for the scenes' relief options and render settings.
+void readFixes(StudyPlan& plan, const json& root, const std::string& path) {
+  if (!root.contains("fixes")) return;
+  plan.fixes = root["fixes"];
+  if (!plan.fixes.is_object()) throw InputError(path + ": \"fixes\" must be an object");
+  for (auto it = plan.fixes.begin(); it != plan.fixes.end(); ++it) {
+    const std::string w = path + ": fixes." + it.key();
+    if (!it.value().is_object()) throw InputError(w + ": expected an object");
+    if (it.key().find_first_of("/\\ ,") != std::string::npos)
+      throw InputError(w + ": a fix name cannot hold '/', '\\', ' ' or ','");
+    for (auto k = it.value().begin(); k != it.value().end(); ++k)
+      if (k.key() != "relief" && k.key() != "render" && k.key() != "methods" &&
+          k.key() != "comment")
+        throw InputError(w + ": unknown key '" + k.key() +
+                         "' (a fix has \"relief\", \"render\", \"methods\")");
   }
+}
 
-  // The scene (or the scene axis), relative to the study file.
-  const json axesIn = root.value("axes", json::object());
-  const bool sceneAxis = axesIn.is_object() && axesIn.contains("scene");
+// "scene" (or the scene axis, or a scene per listed run), relative to the study file.
+void readStudyScene(StudyPlan& plan, const json& root, const std::string& path) {
+  const json axes = root.value("axes", json::object());
+  const bool sceneAxis = axes.is_object() && axes.contains("scene");
   if (root.contains("scene")) {
     if (!root["scene"].is_string())
       throw InputError(path + ": \"scene\" must be a scene file name");
@@ -315,71 +318,127 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
   } else if (!sceneAxis && !root.contains("runs")) {
     throw InputError(path + ": a study needs \"scene\": \"<scene file>\" (or a scene axis)");
   }
+}
 
-  // Render defaults: the study's over each scene's.
-  std::optional<int> spp;
-  if (root.contains("render")) {
-    const json& r = root["render"];
-    const std::string w = path + ": render";
-    if (!r.is_object()) throw InputError(w + ": expected an object");
-    for (auto it = r.begin(); it != r.end(); ++it) {
-      const std::string& k = it.key();
-      const json& v = it.value();
-      if (k == "res") {
-        if (!v.is_string()) throw InputError(w + ".res: expected \"WxH\"");
-        std::tie(plan.render.width, plan.render.height) =
-            parseResolution(v.get<std::string>(), w + ".res");
-      } else if (k == "spp" || k == "max_depth" || k == "seed") {
-        if (!v.is_number_integer() || v.get<int64_t>() < (k == "seed" ? 0 : 1) ||
-            v.get<int64_t>() > 0xffffffffLL)
-          throw InputError(w + "." + k + ": expected a positive integer, got " + quoteJson(v));
-        if (k == "spp") spp = v.get<int>();
-        if (k == "max_depth") plan.render.maxDepth = v.get<int>();
-        if (k == "seed") plan.render.seed = v.get<uint32_t>();
-      } else if (k == "integrator") {
-        if (!v.is_string() || (v != "path" && v != "whitted"))
-          throw InputError(w + ".integrator: expected \"path\" or \"whitted\"");
-        plan.render.integrator = v.get<std::string>();
-      } else if (k == "dicing_rate") {
-        if (!v.is_number() || !(v.get<double>() > 0))
-          throw InputError(w + ".dicing_rate: expected a positive number");
-        plan.render.dicingRate = v.get<float>();
-      } else {
-        warnOnce(w + ": unknown key '" + k + "' (ignored)");
+// "render": the study's defaults, over each scene's. Sets plan.render.
+void readRenderDefaults(StudyPlan& plan, const json& root, const std::string& path) {
+  if (!root.contains("render")) return;
+  const json& r = root["render"];
+  const std::string w = path + ": render";
+  if (!r.is_object()) throw InputError(w + ": expected an object");
+  for (auto it = r.begin(); it != r.end(); ++it) {
+    const std::string& k = it.key();
+    const json& v = it.value();
+    if (k == "res") {
+      if (!v.is_string()) throw InputError(w + ".res: expected \"WxH\"");
+      std::tie(plan.render.width, plan.render.height) =
+          parseResolution(v.get<std::string>(), w + ".res");
+    } else if (k == "spp" || k == "max_depth" || k == "seed") {
+      if (!v.is_number_integer() || v.get<int64_t>() < (k == "seed" ? 0 : 1) ||
+          v.get<int64_t>() > 0xffffffffLL)
+        throw InputError(w + "." + k + ": expected a positive integer, got " + quoteJson(v));
+      if (k == "spp") plan.render.spp = v.get<int>();
+      if (k == "max_depth") plan.render.maxDepth = v.get<int>();
+      if (k == "seed") plan.render.seed = v.get<uint32_t>();
+    } else if (k == "integrator") {
+      if (!v.is_string() || (v != "path" && v != "whitted"))
+        throw InputError(w + ".integrator: expected \"path\" or \"whitted\"");
+      plan.render.integrator = v.get<std::string>();
+    } else if (k == "dicing_rate") {
+      if (!v.is_number() || !(v.get<double>() > 0))
+        throw InputError(w + ".dicing_rate: expected a positive number");
+      plan.render.dicingRate = v.get<float>();
+    } else {
+      warnOnce(w + ": unknown key '" + k + "' (ignored)");
+    }
+  }
+}
+
+// "reference": the method, spp and dicing rate every run is scored against.
+void readReference(StudyPlan& plan, const json& root, const std::string& path) {
+  if (!root.contains("reference")) return;
+  const json& r = root["reference"];
+  const std::string w = path + ": reference";
+  if (!r.is_object()) throw InputError(w + ": expected an object");
+  StudyRun probe;
+  if (r.contains("method")) {
+    setAxis(plan, probe, "method", r["method"], w + ".method");
+    plan.reference.method = probe.method;
+  }
+  if (r.contains("spp")) {
+    setAxis(plan, probe, "spp", r["spp"], w + ".spp");
+    plan.reference.spp = probe.spp;
+  }
+  if (r.contains("dicing_rate")) {
+    setAxis(plan, probe, "dicing_rate", r["dicing_rate"], w + ".dicing_rate");
+    plan.reference.dicingRate = *probe.dicingRate;
+  }
+}
+
+void noteSwept(StudyPlan& plan, const std::string& axis) {
+  if (std::find(plan.sweptAxes.begin(), plan.sweptAxes.end(), axis) == plan.sweptAxes.end())
+    plan.sweptAxes.push_back(axis);
+}
+
+// "runs": the listed runs only, each `base` with its own axis values.
+std::vector<StudyRun> listedRuns(StudyPlan& plan, const json& list, const StudyRun& base,
+                                 const std::string& path) {
+  if (!list.is_array() || list.empty())
+    throw InputError(path + ": \"runs\" must be a non-empty list of runs");
+  std::vector<StudyRun> runs;
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string w = path + ": runs[" + std::to_string(i) + "]";
+    if (!list[i].is_object()) throw InputError(w + ": expected an object");
+    StudyRun run = base;
+    for (auto it = list[i].begin(); it != list[i].end(); ++it)
+      if (!isKnownAxis(it.key()))
+        throw InputError(w + ": unknown axis '" + it.key() + "' (axes: " + axisList() + ")");
+    for (const char* axis : kAxes) {  // "scene" first: it sets the default spp
+      if (!list[i].contains(axis)) continue;
+      const auto it = list[i].find(axis);
+      setAxis(plan, run, it.key(), it.value(), w + "." + it.key());
+      noteSwept(plan, it.key());
+    }
+    if (run.scene < 0)
+      throw InputError(w + ": no scene (give \"scene\" in the study or in the run)");
+    runs.push_back(run);
+  }
+  return runs;
+}
+
+// Every combination of the axes' values (every method when "method" is not swept).
+std::vector<StudyRun> axisRuns(StudyPlan& plan, json axes, const StudyRun& base,
+                               const std::string& path) {
+  if (!axes.contains("method")) {
+    axes["method"] = json::array();
+    for (ReliefMethod m : allReliefMethods()) axes["method"].push_back(reliefMethodName(m));
+  }
+  std::vector<StudyRun> runs = {base};
+  for (const char* axis : kAxes) {  // JSON objects do not keep their order; this one is fixed
+    if (!axes.contains(axis)) continue;
+    const json& values = axes[axis];
+    noteSwept(plan, axis);
+    std::vector<StudyRun> next;
+    for (const StudyRun& partial : runs)
+      for (size_t i = 0; i < values.size(); ++i) {
+        StudyRun run = partial;
+        setAxis(plan, run, axis, values[i],
+                path + ": axes." + axis + "[" + std::to_string(i) + "]");
+        next.push_back(run);
       }
-    }
+    runs = std::move(next);
+    if (runs.size() > 100000) throw InputError(path + ": more than 100000 runs");
   }
-  plan.render.spp = spp;
+  return runs;
+}
 
-  if (root.contains("reference")) {
-    const json& r = root["reference"];
-    const std::string w = path + ": reference";
-    if (!r.is_object()) throw InputError(w + ": expected an object");
-    StudyRun probe;
-    if (r.contains("method")) {
-      setAxis(plan, probe, "method", r["method"], w + ".method");
-      plan.reference.method = probe.method;
-    }
-    if (r.contains("spp")) {
-      setAxis(plan, probe, "spp", r["spp"], w + ".spp");
-      plan.reference.spp = probe.spp;
-    }
-    if (r.contains("dicing_rate")) {
-      setAxis(plan, probe, "dicing_rate", r["dicing_rate"], w + ".dicing_rate");
-      plan.reference.dicingRate = *probe.dicingRate;
-    }
-  }
-
-  // The runs: every combination of the axes, or the listed ones.
+// The runs of the study: the listed ones, or every combination of the axes.
+std::vector<StudyRun> expandRuns(StudyPlan& plan, const json& root, const std::string& path) {
   StudyRun base;
   base.method = "none";
   base.scene = plan.scenes.empty() ? -1 : 0;  // -1: each run names its scene
-  base.spp = spp ? *spp : (plan.scenes.empty() ? RenderSettings{}.spp : plan.scenes[0].spp);
-  std::vector<StudyRun> runs;
-  std::vector<std::string> swept;
-  auto noteSwept = [&](const std::string& axis) {
-    if (std::find(swept.begin(), swept.end(), axis) == swept.end()) swept.push_back(axis);
-  };
+  base.spp = plan.render.spp ? *plan.render.spp
+                             : (plan.scenes.empty() ? RenderSettings{}.spp : plan.scenes[0].spp);
   const json axes = root.value("axes", json::object());
   if (!axes.is_object()) throw InputError(path + ": \"axes\" must be an object");
   for (auto it = axes.begin(); it != axes.end(); ++it) {
@@ -388,54 +447,13 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
     if (!it.value().is_array() || it.value().empty())
       throw InputError(path + ": axes." + it.key() + ": expected a non-empty list of values");
   }
-  if (root.contains("runs")) {
-    const json& list = root["runs"];
-    if (!list.is_array() || list.empty())
-      throw InputError(path + ": \"runs\" must be a non-empty list of runs");
-    for (size_t i = 0; i < list.size(); ++i) {
-      const std::string w = path + ": runs[" + std::to_string(i) + "]";
-      if (!list[i].is_object()) throw InputError(w + ": expected an object");
-      StudyRun run = base;
-      for (auto it = list[i].begin(); it != list[i].end(); ++it)
-        if (!isKnownAxis(it.key()))
-          throw InputError(w + ": unknown axis '" + it.key() + "' (axes: " + axisList() + ")");
-      for (const char* axis : kAxes) {  // "scene" first: it sets the default spp
-        if (!list[i].contains(axis)) continue;
-        const auto it = list[i].find(axis);
-        setAxis(plan, run, it.key(), it.value(), w + "." + it.key());
-        noteSwept(it.key());
-      }
-      if (run.scene < 0)
-        throw InputError(w + ": no scene (give \"scene\" in the study or in the run)");
-      runs.push_back(run);
-    }
-  } else {
-    json all = axes;
-    if (!all.contains("method")) {
-      all["method"] = json::array();
-      for (ReliefMethod m : allReliefMethods()) all["method"].push_back(reliefMethodName(m));
-    }
-    runs.push_back(base);
-    for (const char* axis : kAxes) {  // JSON objects do not keep their order; this one is fixed
-      if (!all.contains(axis)) continue;
-      const json& values = all[axis];
-      noteSwept(axis);
-      std::vector<StudyRun> next;
-      for (const StudyRun& partial : runs)
-        for (size_t i = 0; i < values.size(); ++i) {
-          StudyRun run = partial;
-          setAxis(plan, run, axis, values[i],
-                  path + ": axes." + axis + "[" + std::to_string(i) + "]");
-          next.push_back(run);
-        }
-      runs = std::move(next);
-      if (runs.size() > 100000) throw InputError(path + ": more than 100000 runs");
-    }
-  }
-  plan.sweptAxes = swept;
+  return root.contains("runs") ? listedRuns(plan, root["runs"], base, path)
+                               : axisRuns(plan, axes, base, path);
+}
 
-  // Drop inapplicable settings, merge duplicates, and group by scene variant (each variant's
-  // reference is rendered once, just before its runs).
+// Drops inapplicable settings, merges duplicates, and groups the runs by scene variant (each
+// variant's reference is rendered once, just before its runs).
+void addRuns(StudyPlan& plan, std::vector<StudyRun> runs) {
   std::vector<std::string> sceneOrder;
   std::set<std::string> seen;
   for (StudyRun& run : runs) {
@@ -450,8 +468,10 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
     return std::find(sceneOrder.begin(), sceneOrder.end(), a.sceneKey(plan)) <
            std::find(sceneOrder.begin(), sceneOrder.end(), b.sceneKey(plan));
   });
+}
 
-  // A scene without relief has nothing to compare: an error, not a silent no-op.
+// A scene without relief has nothing to compare: an error, not a silent no-op.
+void requireRelief(const StudyPlan& plan) {
   for (const auto& scene : plan.scenes) {
     bool anyRelief = false;
     json probe = scene.scene;
@@ -460,6 +480,22 @@ StudyPlan loadStudy(const std::string& path, bool quick) {
       throw InputError(scene.path +
                        ": no material has a \"relief\", so a study has nothing to compare");
   }
+}
+
+}  // namespace
+
+StudyPlan loadStudy(const std::string& path, bool quick) {
+  StudyPlan plan;
+  plan.studyPath = path;
+  plan.quick = quick;
+  const json root = readStudyRoot(path, quick);
+  plan.name = root.value("name", fs::path(path).stem().string());
+  readFixes(plan, root, path);
+  readStudyScene(plan, root, path);
+  readRenderDefaults(plan, root, path);
+  readReference(plan, root, path);
+  addRuns(plan, expandRuns(plan, root, path));
+  requireRelief(plan);
   return plan;
 }
 
