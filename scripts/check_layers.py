@@ -8,7 +8,9 @@ This script fails (exit 1, one line per problem) when
   * a file #includes a folder that is neither its own nor one of its layers (directly or
     through them),
   * a .cpp file of a folder is missing from its SOURCES (or SOURCES names a missing file),
-  * a folder of renderer/src is not a layer (cli, the executable on top, may include any).
+  * a folder of renderer/src is not a layer (cli, the executable on top, may include any),
+  * code in renderer/src names RELIEF_SOURCE_DIR (an installed relief has no source tree:
+    shipped files are found beside the executable, core/install_layout.h).
 With --dot it prints the layer graph in Graphviz form instead (docs/architecture.md).
 
 Usage: check_layers.py [--dot] [REPO]   (REPO: the repository root, default: this script's ..)
@@ -88,7 +90,16 @@ def check(repo):
 
     for folder in sorted(os.listdir(src)):
         path = os.path.join(src, folder)
-        if not os.path.isdir(path) or folder == TOP:
+        if not os.path.isdir(path):
+            continue
+        for f in sorted(os.listdir(path)):
+            if f.endswith((".h", ".cpp", ".txt")):
+                with open(os.path.join(path, f), errors="replace") as text:
+                    for number, line in enumerate(text, 1):
+                        if "RELIEF_SOURCE_DIR" in line:
+                            problems.append(f"renderer/src/{folder}/{f}:{number}: names "
+                                            "RELIEF_SOURCE_DIR, a source-tree path")
+        if folder == TOP:
             continue
         if folder not in declared:
             problems.append(f"{path}: a folder of renderer/src that is not a layer")

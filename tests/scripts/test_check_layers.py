@@ -79,6 +79,13 @@ class CheckLayers(unittest.TestCase):
             self.assertEqual(len(found), 1, found)
             self.assertIn("renderer/src/high/b.cpp:1: includes low/", found[0])
 
+    def test_a_source_tree_path_is_found(self):
+        with tempfile.TemporaryDirectory() as root:
+            tiny_tree(root, low_include='const char* kDir = RELIEF_SOURCE_DIR;')
+            found = problems(root)
+            self.assertEqual(len(found), 1, found)
+            self.assertIn("renderer/src/low/a.cpp:2: names RELIEF_SOURCE_DIR", found[0])
+
     def test_the_graph_prints_as_dot(self):
         with tempfile.TemporaryDirectory() as root:
             tiny_tree(root)

@@ -1,7 +1,7 @@
 # Regression suites: cases, references, the statistics that judge a render against its
 # reference, and the report.
 relief_layer(regress
-  SOURCES distributions.cpp reference.cpp report.cpp statistics.cpp suite.cpp
+  SOURCES distributions.cpp reference.cpp report.cpp run.cpp statistics.cpp suite.cpp
   LAYERS compare render scene image core)
 # report.html's template, stylesheet and script, compiled in (report.cpp) and installed.
 include(${PROJECT_SOURCE_DIR}/cmake/ReportFiles.cmake)

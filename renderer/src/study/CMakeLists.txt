@@ -1,4 +1,5 @@
-# Studies: a study file expanded into the runs of its axes.
+# Studies: a study file expanded into the runs of its axes, run (resumably) into results.csv,
+# and charted by the chart script.
 relief_layer(study
-  SOURCES study_plan.cpp
-  LAYERS scene core)
+  SOURCES charts.cpp results_file.cpp runner.cpp study_plan.cpp
+  LAYERS compare render scene image core)
