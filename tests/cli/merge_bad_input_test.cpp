@@ -7,7 +7,7 @@
 #include <map>
 
 #include "render/image_io.h"
-#include "render/partial_image.h"
+#include "shard/partial_image.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

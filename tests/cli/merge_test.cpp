@@ -10,7 +10,7 @@
 #include <cstring>
 
 #include "render/image_io.h"
-#include "render/partial_image.h"
+#include "shard/partial_image.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "fuzz_support.h"
-#include "render/partial_image.h"
+#include "shard/partial_image.h"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/output_lock.h"
 #include "render/image_io.h"
-#include "render/partial_image.h"
+#include "shard/partial_image.h"
 
 namespace relief::cli {
 

@@ -21,7 +21,7 @@
 #include <thread>
 
 #include "cli/commands.h"
-#include "cli/shards.h"
+#include "shard/shards.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_checks.h"

@@ -7,13 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/commands.h"
-#include "cli/shards.h"
+#include "shard/shards.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_lock.h"
 #include "core/stop.h"
 #include "render/image_io.h"
-#include "render/partial_image.h"
+#include "render/part_metadata.h"
 #include "render/renderer.h"
 
 namespace relief::cli {

@@ -22,7 +22,7 @@
 #include <sstream>
 
 #include "cli/commands.h"
-#include "cli/shards.h"
+#include "shard/shards.h"
 #include "compare/metrics.h"
 #include "core/atomic_file.h"
 #include "core/error.h"

@@ -1,4 +1,4 @@
-#include "cli/shards.h"
+#include "shard/shards.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -17,13 +18,12 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_checks.h"
-#include "render/image_io.h"
 
 extern char** environ;
 
 namespace fs = std::filesystem;
 
-namespace relief::cli {
+namespace relief {
 
 namespace {
 
@@ -255,29 +255,29 @@ std::string selfExecutable() {
   return ec ? std::string("relief") : exe.string();
 }
 
-int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
-  const fs::path slurmDir = fs::path(job.dir) / "slurm";
-  checkWritableFolder(slurmDir.string());
-  if (job.indices.empty()) throw std::logic_error("submitToSlurm: no shard to submit");
-  // The previous submission's jobs must have ended: a second task of one shard would write
-  // the same files.
+namespace {
+
+// Refuses while a job of the previous submission into DIR is still queued or running: a
+// second task of one shard would write the same files.
+void refuseWhilePreviousJobsLive(const SlurmJob& job, const fs::path& jobsFile) {
   std::error_code ec;
-  const fs::path jobsFile = slurmDir / "jobs";
-  if (fs::exists(jobsFile, ec)) {
-    std::stringstream ids(readText(jobsFile));
-    for (std::string id; ids >> id;) {
-      // Only live states: some Slurm versions list a finished job asked for by id.
-      const Captured q = capture({"squeue", "-h", "-j", id, "-o", "%i %T", "--states",
-                                  "PENDING,CONFIGURING,RUNNING,COMPLETING,SUSPENDED,REQUEUED"});
-      if (q.status == 0 && q.out.find_first_not_of(" \n") != std::string::npos)
-        throw InputError(job.dir + ": job " + id +
-                         " of the previous submission is still queued or running; wait for it "
-                         "(or scancel " +
-                         id + ") before submitting again");
-    }
+  if (!fs::exists(jobsFile, ec)) return;
+  std::stringstream ids(readText(jobsFile));
+  for (std::string id; ids >> id;) {
+    // Only live states: some Slurm versions list a finished job asked for by id.
+    const Captured q = capture({"squeue", "-h", "-j", id, "-o", "%i %T", "--states",
+                                "PENDING,CONFIGURING,RUNNING,COMPLETING,SUSPENDED,REQUEUED"});
+    if (q.status == 0 && q.out.find_first_not_of(" \n") != std::string::npos)
+      throw InputError(job.dir + ": job " + id +
+                       " of the previous submission is still queued or running; wait for it "
+                       "(or scancel " +
+                       id + ") before submitting again");
   }
-  // Each script records its exit status next to its log, so waiting and resubmitting need
-  // nothing from Slurm's accounting.
+}
+
+// Each script records its exit status next to its log, so waiting and resubmitting need
+// nothing from Slurm's accounting. Old exit files of what is resubmitted are removed.
+void writeBatchScripts(const SlurmJob& job, const fs::path& slurmDir) {
   const std::string shardScript =
       batchScript("array task $SLURM_ARRAY_TASK_ID runs one shard", shellLine(job.shardCommand),
                   shellQuote((slurmDir / "shard-").string()) + "\"$SLURM_ARRAY_TASK_ID\".exit");
@@ -285,9 +285,18 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
                                               shellQuote((slurmDir / "merge.exit").string()));
   writeText(slurmDir / "shard.sh", shardScript);
   writeText(slurmDir / "merge.sh", mergeScript);
+  std::error_code ec;
   fs::remove(slurmDir / "merge.exit", ec);
   for (int i : job.indices) fs::remove(slurmDir / ("shard-" + std::to_string(i) + ".exit"), ec);
+}
 
+struct Submitted {
+  std::string arrayId, mergeId;
+};
+
+// The job array of the shards, then the merge job that runs once all of them succeeded.
+Submitted submitArrayAndMerge(const SlurmJob& job, const SlurmOptions& options,
+                              const fs::path& slurmDir) {
   const std::vector<std::string> extra = splitWords(options.extra);
   std::vector<std::string> shards = {"sbatch",
                                      "--parsable",
@@ -298,28 +307,39 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
                                      (slurmDir / "shard-%a.out").string()};
   shards.insert(shards.end(), extra.begin(), extra.end());
   shards.push_back((slurmDir / "shard.sh").string());
-  const std::string arrayId = jobIdOf(capture(shards), "shard array");
+  Submitted ids;
+  ids.arrayId = jobIdOf(capture(shards), "shard array");
   std::vector<std::string> merge = {"sbatch",
                                     "--parsable",
                                     "--job-name",
                                     job.name + "-merge",
-                                    "--dependency=afterok:" + arrayId,
+                                    "--dependency=afterok:" + ids.arrayId,
                                     "--kill-on-invalid-dep=yes",
                                     "--output",
                                     (slurmDir / "merge.out").string()};
   merge.insert(merge.end(), extra.begin(), extra.end());
   merge.push_back((slurmDir / "merge.sh").string());
-  const std::string mergeId = jobIdOf(capture(merge), "merge job");
-  writeText(jobsFile, arrayId + "\n" + mergeId + "\n");
-  std::printf("relief: submitted %zu of %d shards as job array %s (tasks %s), merge as job %s\n",
-              job.indices.size(), job.count, arrayId.c_str(), joinInts(job.indices, ",").c_str(),
-              mergeId.c_str());
-  std::printf("relief: logs and batch scripts in %s\n", slurmDir.c_str());
-  std::fflush(stdout);
-  if (!options.wait) return 0;
+  ids.mergeId = jobIdOf(capture(merge), "merge job");
+  return ids;
+}
 
-  // Poll: the merge's exit file, or Slurm saying it ended without running (a shard failed).
+// The shards that failed or did not run: no exit file, or a non-zero status in it.
+std::vector<int> failedShards(const SlurmJob& job, const fs::path& slurmDir) {
+  std::vector<int> failed;
+  std::error_code ec;
+  for (int i : job.indices) {
+    const fs::path f = slurmDir / ("shard-" + std::to_string(i) + ".exit");
+    if (!fs::exists(f, ec) || std::atoi(readText(f).c_str()) != 0) failed.push_back(i);
+  }
+  return failed;
+}
+
+// Polls until the merge's exit file appears, or Slurm says the merge ended without running
+// (a shard failed): then it names the failed shards and returns nothing.
+std::optional<int> waitForMerge(const SlurmJob& job, const SlurmOptions& options, const fs::path& slurmDir,
+                 const std::string& mergeId) {
   const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
   std::string state;
   int unknown = 0;  // polls in a row where scontrol did not answer
   bool completedWithoutFile = false;
@@ -340,18 +360,14 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
         completedWithoutFile = true;  // exit 0 by Slurm's word
         break;
       }
-      std::vector<int> failed;
-      for (int i : job.indices) {
-        const fs::path f = slurmDir / ("shard-" + std::to_string(i) + ".exit");
-        if (!fs::exists(f, ec) || std::atoi(readText(f).c_str()) != 0) failed.push_back(i);
-      }
+      const std::vector<int> failed = failedShards(job, slurmDir);
       std::fprintf(stderr,
                    "relief: error: the merge job %s ended as %s without merging; shards that "
                    "failed or did not run: %s (logs: %s/shard-<I>.out). Run the same command "
                    "again to resubmit only the unfinished shards.\n",
                    mergeId.c_str(), state.empty() ? "unknown" : state.c_str(),
                    failed.empty() ? "none" : joinInts(failed, ", ").c_str(), slurmDir.c_str());
-      return 1;
+      return std::nullopt;
     }
     if (!options.quiet && tick % 20 == 0 && tick > 0)
       std::fprintf(stderr, "relief: waiting for the merge job %s (%s, %.0f s)\n", mergeId.c_str(),
@@ -359,11 +375,32 @@ int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     std::this_thread::sleep_for(std::chrono::milliseconds(250));
   }
-  const int code = completedWithoutFile ? 0 : std::atoi(readText(slurmDir / "merge.exit").c_str());
+  return completedWithoutFile ? 0 : std::atoi(readText(slurmDir / "merge.exit").c_str());
+}
+
+}  // namespace
+
+int submitToSlurm(const SlurmJob& job, const SlurmOptions& options) {
+  const fs::path slurmDir = fs::path(job.dir) / "slurm";
+  checkWritableFolder(slurmDir.string());
+  if (job.indices.empty()) throw std::logic_error("submitToSlurm: no shard to submit");
+  const fs::path jobsFile = slurmDir / "jobs";
+  refuseWhilePreviousJobsLive(job, jobsFile);
+  writeBatchScripts(job, slurmDir);
+  const Submitted ids = submitArrayAndMerge(job, options, slurmDir);
+  writeText(jobsFile, ids.arrayId + "\n" + ids.mergeId + "\n");
+  std::printf("relief: submitted %zu of %d shards as job array %s (tasks %s), merge as job %s\n",
+              job.indices.size(), job.count, ids.arrayId.c_str(),
+              joinInts(job.indices, ",").c_str(), ids.mergeId.c_str());
+  std::printf("relief: logs and batch scripts in %s\n", slurmDir.c_str());
+  std::fflush(stdout);
+  if (!options.wait) return 0;
+  const std::optional<int> code = waitForMerge(job, options, slurmDir, ids.mergeId);
+  if (!code) return 1;
   // The merge's own report (what it printed), so --wait reads like a local run.
   std::fputs(readText(slurmDir / "merge.out").c_str(), stdout);
   std::fflush(stdout);
-  return code;
+  return *code;
 }
 
-}  // namespace relief::cli
+}  // namespace relief

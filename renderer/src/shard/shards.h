@@ -1,4 +1,4 @@
-// Splitting work across machines (step 9). relief has no scheduler of its own: a study, a
+// Splitting work across machines. relief has no scheduler of its own: a study, a
 // regression suite or a big render splits into N independent, deterministic shards
 // (`--shard I/N`), any batch system runs them, and a merge step combines their results.
 //
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace relief::cli {
+namespace relief {
 
 struct Shard {
   int index = 0, count = 1;  // I of N, 0 <= I < N
@@ -72,4 +72,4 @@ void checkWritableFolder(const std::string& dir);
 // The absolute path of the running relief executable (what batch jobs run).
 std::string selfExecutable();
 
-}  // namespace relief::cli
+}  // namespace relief

@@ -1,9 +1,9 @@
-// The merge of render parts (render/partial_image.h) on data made up here: Chan et al.'s
+// The merge of render parts (shard/partial_image.h) on data made up here: Chan et al.'s
 // combination against a direct two-pass computation, in any order and with one-sample parts;
 // the parsing of --crop/--samples; the plan's checks (different renders, overlaps, what is
 // missing, coalesced into rectangles); and whole merges of parts that the film itself
 // finished from random samples, against the film's one-pass image of all the samples.
-#include "render/partial_image.h"
+#include "shard/partial_image.h"
 
 #include <gtest/gtest.h>
 
