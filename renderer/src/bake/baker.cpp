@@ -150,7 +150,9 @@ void dilate(int width, int height, const std::vector<TexelState>& state, int pad
   dilateImpl(width, height, state, padding, values);
 }
 
-BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions& options) {
+namespace {
+
+void checkBakeOptions(const BakeOptions& options) {
   if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
     throw InputError("bake: the map size (--size) must be 1..16384 texels a side");
   if (options.samples < 1 || options.samples > 1024)
@@ -160,12 +162,10 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
     throw InputError("bake: --ao-samples must be 1..4096");
   if (!(options.cageDistance >= 0) || !std::isfinite(options.cageDistance))
     throw InputError("bake: --cage-distance must be a finite number >= 0");
+}
 
-  // LOW as the renderer sees it (no relief: its own smooth normals and tangents); HIGH
-  // possibly diced and displaced.
-  const Camera lowCamera = makeCamera(lowScene), highCamera = makeCamera(highScene);
-  SceneGeometry low(lowScene, lowCamera);
-  SceneGeometry high(highScene, highCamera);
+void checkModels(const Scene& lowScene, const Scene& highScene, const SceneGeometry& low,
+                 const SceneGeometry& high) {
   if (low.triangleCount() == 0) throw InputError(lowScene.path + ": LOW has no triangles");
   if (high.triangleCount() == 0) throw InputError(highScene.path + ": HIGH has no triangles");
   for (const auto& r : low.records())
@@ -173,28 +173,18 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
       throw InputError(r.mesh->name +
                        ": LOW has no UVs (texture coordinates), so there is no "
                        "layout to bake into");
-  throwIfStopRequested("setting up the bake");
-  EmbreeAccel accel(high);
+}
 
-  BakeResult result;
-  result.width = options.width;
-  result.height = options.height;
-  result.lowTriangles = low.triangleCount();
-  result.highTriangles = high.triangleCount();
-  result.bvhSeconds = accel.buildSeconds();
-  const float lowDiagonal = boundsOf(low).diagonal(), highDiagonal = boundsOf(high).diagonal();
-  result.cageDistance = options.cageDistance > 0 ? options.cageDistance : 0.05f * lowDiagonal;
-  result.aoDistance = options.aoDistance > 0 ? options.aoDistance : 0.1f * highDiagonal;
-  const float cage = result.cageDistance;
-  // Rays start this far behind P so a HIGH surface through P itself is found.
-  const float lead = 1e-3f * cage;
-
-  const auto start = std::chrono::steady_clock::now();
-  const int W = options.width, H = options.height;
-
-  // 1. LOW's triangles in texel space, binned by the rows they overlap.
+// LOW's triangles in texel space, binned by the rows they overlap.
+struct UvLayout {
   std::vector<UvTriangle> triangles;
-  std::vector<std::vector<uint32_t>> rows(H);
+  std::vector<std::vector<uint32_t>> rows;  // per texel row: indices into triangles
+  size_t outsideUnitSquare = 0;             // skipped: a tiling UV layout
+};
+
+UvLayout layOutUvs(const SceneGeometry& low, int W, int H) {
+  UvLayout layout;
+  layout.rows.resize(H);
   for (uint32_t rec = 0; rec < low.records().size(); ++rec) {
     const GeometryRecord& r = low.records()[rec];
     if (r.kind != GeometryRecord::Kind::Triangles) continue;
@@ -213,207 +203,304 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
       t.lo = glm::min(t.a, glm::min(t.b, t.c));
       t.hi = glm::max(t.a, glm::max(t.b, t.c));
       if (t.lo.x < -1e-3f || t.lo.y < -1e-3f || t.hi.x > W + 1e-3f || t.hi.y > H + 1e-3f) {
-        ++result.trianglesOutsideUnitSquare;  // a tiling UV layout: not one map's worth
+        ++layout.outsideUnitSquare;  // a tiling UV layout: not one map's worth
         continue;
       }
       const int y0 = std::max(0, int(std::floor(t.lo.y))),
                 y1 = std::min(H - 1, int(std::floor(t.hi.y)));
-      for (int y = y0; y <= y1; ++y) rows[y].push_back(uint32_t(triangles.size()));
-      triangles.push_back(t);
+      for (int y = y0; y <= y1; ++y) layout.rows[y].push_back(uint32_t(layout.triangles.size()));
+      layout.triangles.push_back(t);
     }
   }
-  if (triangles.empty())
-    throw InputError(lowScene.path +
-                     ": LOW's UVs cover no area inside [0,1]² (degenerate or tiling UVs)");
+  return layout;
+}
 
-  const size_t texels = size_t(W) * H;
-  result.normals.assign(texels, glm::vec3(0, 0, 1));
-  result.heights.assign(texels, 0.0f);
-  if (options.aoSamples > 0) result.occlusion.assign(texels, 1.0f);
-  result.state.assign(texels, TexelState::Uncovered);
+// Per-thread tallies.
+struct Counts {
+  size_t missedSamples = 0, flipped = 0;
+  uint64_t rays = 0;
+};
 
-  struct Counts {
-    size_t missedSamples = 0, flipped = 0;
-    uint64_t rays = 0;
-  };
+// What one texel's samples found.
+struct TexelValue {
+  glm::vec3 normalSum{0};
+  float heightSum = 0, openSum = 0;
+  int covered = 0, hits = 0;
+};
+
+// Steps 2–4 of the algorithm (baker.h) for the samples of one texel.
+class TexelBaker {
+ public:
+  TexelBaker(const SceneGeometry& low, const SceneGeometry& high, const EmbreeAccel& accel,
+             const UvLayout& layout, const BakeOptions& options, float cage, float aoDistance)
+      : low_(low),
+        high_(high),
+        accel_(accel),
+        layout_(layout),
+        options_(options),
+        cage_(cage),
+        lead_(1e-3f * cage),
+        aoDistance_(aoDistance) {}
+
+  TexelValue bake(int x, int y, const std::vector<uint32_t>& candidates, Counts& c) const {
+    TexelValue v;
+    for (int s = 0; s < options_.samples; ++s) sample(x, y, s, candidates, c, &v);
+    return v;
+  }
+
+ private:
+  // 2. Where in LOW this sample falls: the first candidate triangle holding it.
+  const UvTriangle* locate(const glm::vec2& p, const std::vector<uint32_t>& candidates, float* b1,
+                           float* b2) const {
+    for (uint32_t k : candidates) {
+      const UvTriangle& t = layout_.triangles[k];
+      if (p.x < t.lo.x - 1e-3f || p.x > t.hi.x + 1e-3f) continue;
+      if (barycentricsOf(t, p, b1, b2)) return &t;
+    }
+    return nullptr;
+  }
+
+  // 3. The ray(s) from P along ±N to HIGH: the hit and the ray that found it, and the signed
+  // distance along N. False when nothing lies within the cage.
+  bool castToHigh(const glm::vec3& P, const glm::vec3& N, Counts& c, Hit* best, Ray* ray,
+                  float* signedDistance) const {
+    auto cast = [&](const glm::vec3& o, const glm::vec3& d, float tMax, Hit* h) {
+      Ray q;
+      q.o = o;
+      q.d = d;
+      q.tMax = tMax;
+      ++c.rays;
+      if (!accel_.intersect(q, h)) return false;
+      *ray = q;
+      return true;
+    };
+    if (options_.cageHit == BakeOptions::CageHit::Outside) {
+      Hit h;
+      if (!cast(P + N * cage_, -N, 2 * cage_, &h)) return false;
+      *best = h;
+      *signedDistance = cage_ - h.t;
+      return true;
+    }
+    Hit up, down;
+    Ray upRay, downRay;
+    const bool hitUp = cast(P - N * lead_, N, cage_ + lead_, &up);
+    if (hitUp) upRay = *ray;
+    const bool hitDown = cast(P + N * lead_, -N, cage_ + lead_, &down);
+    if (hitDown) downRay = *ray;
+    const float dUp = up.t - lead_, dDown = down.t - lead_;
+    if (hitUp && (!hitDown || std::abs(dUp) <= std::abs(dDown))) {
+      *best = up;
+      *ray = upRay;
+      *signedDistance = dUp;
+      return true;
+    }
+    if (hitDown) {
+      *best = down;
+      *ray = downRay;
+      *signedDistance = -dDown;
+      return true;
+    }
+    return false;
+  }
+
+  // The unoccluded fraction of cosine-distributed rays from HIGH's hit.
+  float openFraction(int x, int y, int s, const ShadingPoint& highSp, const glm::vec3& Nh,
+                     Counts& c) const {
+    const glm::vec3 ng = glm::dot(highSp.ng, Nh) < 0 ? -highSp.ng : highSp.ng;
+    const glm::vec3 origin = highSp.p + ng * lead_;
+    int open = 0;
+    for (int k = 0; k < options_.aoSamples; ++k) {
+      Sampler sampler(uint32_t(x), uint32_t(y), uint32_t(s * options_.aoSamples + k),
+                      options_.seed);
+      const glm::vec3 d = cosineDirection(Nh, sampler.get2D(4));
+      ++c.rays;
+      // Directions below the facet are blocked by the surface itself.
+      if (glm::dot(d, ng) > 0 && !accel_.occluded(origin, d, 0.0f, aoDistance_)) ++open;
+    }
+    return float(open) / float(options_.aoSamples);
+  }
+
+  void sample(int x, int y, int s, const std::vector<uint32_t>& candidates, Counts& c,
+              TexelValue* v) const {
+    glm::vec2 p(x + 0.5f, y + 0.5f);
+    if (options_.samples > 1) {
+      Sampler sampler(uint32_t(x), uint32_t(y), uint32_t(s), options_.seed);
+      p = glm::vec2(x, y) + sampler.get2D(dims::kPixel);
+    }
+    float b1 = 0, b2 = 0;
+    const UvTriangle* tri = locate(p, candidates, &b1, &b2);
+    if (!tri) return;
+    ++v->covered;
+    const GeometryRecord& r = low_.records()[tri->record];
+    const Mesh& m = *r.mesh;
+    const float b0 = 1.0f - b1 - b2;
+    const glm::vec3 P = vertexWorld(r, m.indices[3 * tri->prim]) * b0 +
+                        vertexWorld(r, m.indices[3 * tri->prim + 1]) * b1 +
+                        vertexWorld(r, m.indices[3 * tri->prim + 2]) * b2;
+    Hit lowHit;
+    lowHit.record = tri->record;
+    lowHit.prim = tri->prim;
+    lowHit.b1 = b1;
+    lowHit.b2 = b2;
+    Ray at;
+    at.o = P;
+    ShadingPoint lowSp;
+    low_.shadingPoint(lowHit, at, &lowSp);
+    const glm::vec3 N = lowSp.n;
+
+    Hit best;
+    Ray ray;
+    float signedDistance = 0;
+    if (!castToHigh(P, N, c, &best, &ray, &signedDistance)) {
+      ++c.missedSamples;
+      return;
+    }
+    // 4. HIGH's normal there, in LOW's frame.
+    ShadingPoint highSp;
+    high_.shadingPoint(best, ray, &highSp);
+    glm::vec3 Nh = highSp.n;
+    if (glm::dot(Nh, N) < 0) {
+      Nh = -Nh;  // HIGH wound the other way (or an overhang seen from below)
+      ++c.flipped;
+    }
+    v->normalSum +=
+        options_.space == BakeOptions::Space::Tangent ? tangentBasis(lowSp).toTangent(Nh) : Nh;
+    v->heightSum += signedDistance;
+    ++v->hits;
+    if (options_.aoSamples > 0) v->openSum += openFraction(x, y, s, highSp, Nh, c);
+  }
+
+  const SceneGeometry& low_;
+  const SceneGeometry& high_;
+  const EmbreeAccel& accel_;
+  const UvLayout& layout_;
+  const BakeOptions& options_;
+  const float cage_;
+  const float lead_;  // rays start this far behind P so a HIGH surface through P is found
+  const float aoDistance_;
+};
+
+// The texel's state and averaged values (normals renormalised).
+void storeTexel(const TexelValue& v, size_t i, bool ao, BakeResult* result) {
+  if (v.covered == 0) return;
+  if (v.hits == 0) {
+    result->state[i] = TexelState::Miss;
+    return;
+  }
+  result->state[i] = TexelState::Hit;
+  const float len = glm::length(v.normalSum);
+  result->normals[i] = len > 0 ? v.normalSum / len : glm::vec3(0, 0, 1);
+  result->heights[i] = v.heightSum / float(v.hits);
+  if (ao) result->occlusion[i] = v.openSum / float(v.hits);
+}
+
+// Every row of the map on `threads` cores, with a progress bar and a stop poll per row.
+void bakeRows(const TexelBaker& baker, const UvLayout& layout, const BakeOptions& options,
+              BakeResult* result) {
+  const int W = options.width, H = options.height;
   tbb::combinable<Counts> counts;
   const int threads =
       options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   tbb::task_arena arena(threads);
   Progress progress("bake", uint64_t(H), options.quiet);
-
   arena.execute([&] {
     tbb::parallel_for(tbb::blocked_range<int>(0, H, 1), [&](const tbb::blocked_range<int>& range) {
       Counts& c = counts.local();
       for (int y = range.begin(); y != range.end(); ++y) {
         throwIfStopRequested("baking");
-        const auto& candidates = rows[y];
-        for (int x = 0; x < W && !candidates.empty(); ++x) {
-          glm::vec3 normalSum(0);
-          float heightSum = 0, openSum = 0;
-          int covered = 0, hits = 0;
-          for (int s = 0; s < options.samples; ++s) {
-            // 2. Where in LOW this sample falls.
-            glm::vec2 p(x + 0.5f, y + 0.5f);
-            if (options.samples > 1) {
-              Sampler sampler(uint32_t(x), uint32_t(y), uint32_t(s), options.seed);
-              p = glm::vec2(x, y) + sampler.get2D(dims::kPixel);
-            }
-            const UvTriangle* tri = nullptr;
-            float b1 = 0, b2 = 0;
-            for (uint32_t k : candidates) {
-              const UvTriangle& t = triangles[k];
-              if (p.x < t.lo.x - 1e-3f || p.x > t.hi.x + 1e-3f) continue;
-              if (barycentricsOf(t, p, &b1, &b2)) {
-                tri = &t;
-                break;
-              }
-            }
-            if (!tri) continue;
-            ++covered;
-            const GeometryRecord& r = low.records()[tri->record];
-            const Mesh& m = *r.mesh;
-            const float b0 = 1.0f - b1 - b2;
-            const glm::vec3 P = vertexWorld(r, m.indices[3 * tri->prim]) * b0 +
-                                vertexWorld(r, m.indices[3 * tri->prim + 1]) * b1 +
-                                vertexWorld(r, m.indices[3 * tri->prim + 2]) * b2;
-            Hit lowHit;
-            lowHit.record = tri->record;
-            lowHit.prim = tri->prim;
-            lowHit.b1 = b1;
-            lowHit.b2 = b2;
-            Ray at;
-            at.o = P;
-            ShadingPoint lowSp;
-            low.shadingPoint(lowHit, at, &lowSp);
-            const glm::vec3 N = lowSp.n;
-
-            // 3. The ray(s) to HIGH.
-            Hit best;
-            bool found = false;
-            float signedDistance = 0;
-            Ray ray;
-            auto cast = [&](const glm::vec3& o, const glm::vec3& d, float tMax, Hit* h) {
-              Ray q;
-              q.o = o;
-              q.d = d;
-              q.tMax = tMax;
-              ++c.rays;
-              if (!accel.intersect(q, h)) return false;
-              ray = q;
-              return true;
-            };
-            if (options.cageHit == BakeOptions::CageHit::Outside) {
-              Hit h;
-              if (cast(P + N * cage, -N, 2 * cage, &h)) {
-                best = h;
-                found = true;
-                signedDistance = cage - h.t;
-              }
-            } else {
-              Hit up, down;
-              Ray upRay, downRay;
-              const bool hitUp = cast(P - N * lead, N, cage + lead, &up);
-              if (hitUp) upRay = ray;
-              const bool hitDown = cast(P + N * lead, -N, cage + lead, &down);
-              if (hitDown) downRay = ray;
-              const float dUp = up.t - lead, dDown = down.t - lead;
-              if (hitUp && (!hitDown || std::abs(dUp) <= std::abs(dDown))) {
-                best = up;
-                ray = upRay;
-                signedDistance = dUp;
-                found = true;
-              } else if (hitDown) {
-                best = down;
-                ray = downRay;
-                signedDistance = -dDown;
-                found = true;
-              }
-            }
-            if (!found) {
-              ++c.missedSamples;
-              continue;
-            }
-            // 4. HIGH's normal there, in LOW's frame.
-            ShadingPoint highSp;
-            high.shadingPoint(best, ray, &highSp);
-            glm::vec3 Nh = highSp.n;
-            if (glm::dot(Nh, N) < 0) {
-              Nh = -Nh;  // HIGH wound the other way (or an overhang seen from below)
-              ++c.flipped;
-            }
-            const glm::vec3 value = options.space == BakeOptions::Space::Tangent
-                                        ? tangentBasis(lowSp).toTangent(Nh)
-                                        : Nh;
-            normalSum += value;
-            heightSum += signedDistance;
-            ++hits;
-            if (options.aoSamples > 0) {
-              const glm::vec3 ng = glm::dot(highSp.ng, Nh) < 0 ? -highSp.ng : highSp.ng;
-              const glm::vec3 origin = highSp.p + ng * lead;
-              int open = 0;
-              for (int k = 0; k < options.aoSamples; ++k) {
-                Sampler sampler(uint32_t(x), uint32_t(y), uint32_t(s * options.aoSamples + k),
-                                options.seed);
-                const glm::vec3 d = cosineDirection(Nh, sampler.get2D(4));
-                ++c.rays;
-                // Directions below the facet are blocked by the surface itself.
-                if (glm::dot(d, ng) > 0 && !accel.occluded(origin, d, 0.0f, result.aoDistance))
-                  ++open;
-              }
-              openSum += float(open) / float(options.aoSamples);
-            }
-          }
-          if (covered == 0) continue;
-          const size_t i = size_t(y) * W + x;
-          if (hits == 0) {
-            result.state[i] = TexelState::Miss;
-            continue;
-          }
-          result.state[i] = TexelState::Hit;
-          const float len = glm::length(normalSum);
-          result.normals[i] = len > 0 ? normalSum / len : glm::vec3(0, 0, 1);
-          result.heights[i] = heightSum / float(hits);
-          if (options.aoSamples > 0) result.occlusion[i] = openSum / float(hits);
-        }
+        const auto& candidates = layout.rows[y];
+        for (int x = 0; x < W && !candidates.empty(); ++x)
+          storeTexel(baker.bake(x, y, candidates, c), size_t(y) * W + x, options.aoSamples > 0,
+                     result);
         progress.advance();
       }
     });
   });
   progress.finish();
-
   counts.combine_each([&](const Counts& c) {
-    result.missedSamples += c.missedSamples;
-    result.flippedNormals += c.flipped;
-    result.rays += c.rays;
+    result->missedSamples += c.missedSamples;
+    result->flippedNormals += c.flipped;
+    result->rays += c.rays;
   });
+}
+
+// Covered and missed texels and the height range over the hits; false when nothing hit.
+bool tallyTexels(BakeResult* result) {
   bool anyHit = false;
-  result.heightMin = std::numeric_limits<float>::max();
-  result.heightMax = -std::numeric_limits<float>::max();
-  for (size_t i = 0; i < texels; ++i) {
-    if (result.state[i] == TexelState::Uncovered) continue;
-    ++result.coveredTexels;
-    if (result.state[i] == TexelState::Miss) {
-      ++result.missedTexels;
+  result->heightMin = std::numeric_limits<float>::max();
+  result->heightMax = -std::numeric_limits<float>::max();
+  for (size_t i = 0; i < result->state.size(); ++i) {
+    if (result->state[i] == TexelState::Uncovered) continue;
+    ++result->coveredTexels;
+    if (result->state[i] == TexelState::Miss) {
+      ++result->missedTexels;
       continue;
     }
     anyHit = true;
-    result.heightMin = std::min(result.heightMin, result.heights[i]);
-    result.heightMax = std::max(result.heightMax, result.heights[i]);
+    result->heightMin = std::min(result->heightMin, result->heights[i]);
+    result->heightMax = std::max(result->heightMax, result->heights[i]);
   }
-  if (!anyHit)
-    throw InputError(highScene.path + ": no ray from LOW (" + lowScene.path +
-                     ") reached HIGH within the cage distance " + std::to_string(cage) +
-                     ": the models do not overlap (move them together, or raise --cage-distance)");
+  return anyHit;
+}
 
-  // 5. Fill misses and pad the islands.
-  dilate(W, H, result.state, options.padding, &result.normals);
-  for (auto& n : result.normals) {
+// 5. Fill misses and pad the islands.
+void fillAndPad(const BakeOptions& options, BakeResult* result) {
+  const int W = options.width, H = options.height;
+  dilate(W, H, result->state, options.padding, &result->normals);
+  for (auto& n : result->normals) {
     const float len = glm::length(n);
     n = len > 0 ? n / len : glm::vec3(0, 0, 1);
   }
-  dilate(W, H, result.state, options.padding, &result.heights);
-  if (!result.occlusion.empty()) dilate(W, H, result.state, options.padding, &result.occlusion);
+  dilate(W, H, result->state, options.padding, &result->heights);
+  if (!result->occlusion.empty())
+    dilate(W, H, result->state, options.padding, &result->occlusion);
+}
+
+}  // namespace
+
+BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions& options) {
+  checkBakeOptions(options);
+  // LOW as the renderer sees it (no relief: its own smooth normals and tangents); HIGH
+  // possibly diced and displaced.
+  const Camera lowCamera = makeCamera(lowScene), highCamera = makeCamera(highScene);
+  SceneGeometry low(lowScene, lowCamera);
+  SceneGeometry high(highScene, highCamera);
+  checkModels(lowScene, highScene, low, high);
+  throwIfStopRequested("setting up the bake");
+  EmbreeAccel accel(high);
+
+  BakeResult result;
+  result.width = options.width;
+  result.height = options.height;
+  result.lowTriangles = low.triangleCount();
+  result.highTriangles = high.triangleCount();
+  result.bvhSeconds = accel.buildSeconds();
+  const float lowDiagonal = boundsOf(low).diagonal(), highDiagonal = boundsOf(high).diagonal();
+  result.cageDistance = options.cageDistance > 0 ? options.cageDistance : 0.05f * lowDiagonal;
+  result.aoDistance = options.aoDistance > 0 ? options.aoDistance : 0.1f * highDiagonal;
+
+  const auto start = std::chrono::steady_clock::now();
+  // 1. Coverage: LOW's triangles in texel space.
+  const UvLayout layout = layOutUvs(low, options.width, options.height);
+  result.trianglesOutsideUnitSquare = layout.outsideUnitSquare;
+  if (layout.triangles.empty())
+    throw InputError(lowScene.path +
+                     ": LOW's UVs cover no area inside [0,1]² (degenerate or tiling UVs)");
+  const size_t texels = size_t(options.width) * options.height;
+  result.normals.assign(texels, glm::vec3(0, 0, 1));
+  result.heights.assign(texels, 0.0f);
+  if (options.aoSamples > 0) result.occlusion.assign(texels, 1.0f);
+  result.state.assign(texels, TexelState::Uncovered);
+
+  const TexelBaker baker(low, high, accel, layout, options, result.cageDistance,
+                         result.aoDistance);
+  bakeRows(baker, layout, options, &result);
+  if (!tallyTexels(&result))
+    throw InputError(highScene.path + ": no ray from LOW (" + lowScene.path +
+                     ") reached HIGH within the cage distance " +
+                     std::to_string(result.cageDistance) +
+                     ": the models do not overlap (move them together, or raise --cage-distance)");
+  fillAndPad(options, &result);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
