@@ -3,9 +3,10 @@
 #include "relief/normalmap_from_height.h"
 
 #include <OpenImageIO/imageio.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,9 +15,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <system_error>
-#include <thread>
 #include <vector>
 
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/stop.h"
 #include "render/image_io.h"
@@ -129,28 +130,54 @@ void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int 
   });
 }
 
+OIIO::ImageBuf readHeightImage(const std::string& path) {
+  auto input = OIIO::ImageInput::open(path);
+  if (input && input->spec().tile_width == 0 && input->spec().deep == false) {
+    const OIIO::ImageSpec spec = input->spec();
+    OIIO::ImageSpec floats = spec;
+    floats.set_format(OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf height(floats);
+    constexpr int kBand = 64;
+    for (int y = spec.y; y < spec.y + spec.height; y += kBand) {
+      throwIfStopRequested("reading the height image");
+      const int end = std::min(spec.y + spec.height, y + kBand);
+      if (!input->read_scanlines(0, 0, y, end, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
+                                 height.pixeladdr(spec.x, y)))
+        throw InputError(path + ": cannot read height image: " + input->geterror());
+    }
+    return height;
+  }
+  OIIO::ImageBuf height(path);  // tiled or unreadable: OIIO's own read (and message)
+  if (!height.read(0, 0, true, OIIO::TypeDesc::FLOAT))
+    throw InputError(path + ": cannot read height image: " + height.geterror());
+  return height;
+}
+
+void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output,
+                                 float a, int bits, bool wrap) {
+  refuseOutputOverInput(output, {heightPath}, "-o");
+  const OIIO::ImageBuf height = readHeightImage(heightPath);
+  if (!std::isfinite(a)) throw InputError("--scale must be finite");
+  writeNormalMap(normalMapFromHeight(height, a, wrap), output, bits);
+}
+
 OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heightPx) {
   if (width <= 0 || heightPx <= 0) throw std::runtime_error("sampleHeightField: empty grid");
   std::vector<float> values(static_cast<size_t>(width) * heightPx);
   // Each sample is filtered over its own cell, like a texel of a prefiltered image.
   const vec2 dx(1.0f / width, 0.0f), dy(0.0f, 1.0f / heightPx);
   // Rows are independent and HeightField::eval is thread-safe (it runs during rendering):
-  // a 2048² map of a multi-octave noise takes seconds on one core.
-  std::atomic<int> nextRow{0};
-  auto work = [&] {
-    // Plain threads cannot throw: they stop, and the caller throws.
-    for (int y; !stopRequested() && (y = nextRow++) < heightPx;)
-      for (int x = 0; x < width; ++x)
-        values[static_cast<size_t>(y) * width + x] =
-            height.eval(vec2((x + 0.5f) / width, (y + 0.5f) / heightPx), dx, dy);
-  };
-  const int threads = static_cast<int>(
-      std::min<long>(std::max(1u, std::thread::hardware_concurrency()),
-                     std::max<long>(1, static_cast<long>(width) * heightPx / 4096)));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (auto& t : pool) t.join();
+  // a 2048² map of a multi-octave noise takes seconds on one core. TBB runs the rows on the
+  // caller's arena (the command's --threads); chunks of at least ~4096 samples keep a small
+  // map on one thread.
+  const int rowsPerChunk = std::max(1, 4096 / width);
+  tbb::parallel_for(tbb::blocked_range<int>(0, heightPx, rowsPerChunk),
+                    [&](const tbb::blocked_range<int>& rows) {
+                      for (int y = rows.begin(); y != rows.end() && !stopRequested(); ++y)
+                        for (int x = 0; x < width; ++x)
+                          values[static_cast<size_t>(y) * width + x] = height.eval(
+                              vec2((x + 0.5f) / width, (y + 0.5f) / heightPx), dx, dy);
+                    });
   throwIfStopRequested("sampling a height field for a normal map");
   OIIO::ImageBuf out(OIIO::ImageSpec(width, heightPx, 1, OIIO::TypeFloat));
   out.set_pixels(OIIO::ROI(0, width, 0, heightPx, 0, 1, 0, 1), OIIO::TypeFloat, values.data());

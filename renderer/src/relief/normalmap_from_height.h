@@ -56,10 +56,21 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
 void writeNormalMap(const OIIO::ImageBuf& normals, const std::string& path, int bits,
                     const std::string& cacheKey = "");
 
+// The first image of `path` as floats. Scanline files are read in bands of rows with a stop
+// poll between them: a big one takes seconds, and Ctrl-C should not wait for it. Throws
+// InputError when it cannot be read.
+OIIO::ImageBuf readHeightImage(const std::string& path);
+
+// `relief normalmap`: the normal map of the height image `heightPath` (normalMapFromHeight with
+// strength `a`) written to `output` (writeNormalMap). Refuses an output over the input and a
+// non-finite `a` (InputError).
+void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output,
+                                 float a, int bits, bool wrap);
+
 // Samples h (scene units) at cell centres of a W×H grid: pixel (x, y), y counting rows from
 // the TOP, holds h(uv = ((x+0.5)/W, (y+0.5)/H)) filtered over one cell — the same layout as a
 // texture lookup, so the result can be fed to normalMapFromHeight as an image.
-// 1-channel FLOAT ImageBuf.
+// 1-channel FLOAT ImageBuf. Rows run in parallel on the calling TBB arena (its thread count).
 OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heightPx);
 
 // Renders the normal map of `height` at resolution×resolution with strength `a`
