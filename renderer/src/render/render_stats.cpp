@@ -1,0 +1,36 @@
+#include "render/render_stats.h"
+
+#include <sys/resource.h>
+
+namespace relief {
+
+size_t peakMemoryBytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return size_t(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStats& dicing,
+                                   bool dices) {
+  nlohmann::json j = {{"geometry_bytes", memory.geometry},
+                      {"embree_bytes", memory.embree},
+                      {"dicing_peak_bytes", memory.dicingPeak},
+                      {"texture_bytes", memory.textures},
+                      {"peak_memory_bytes", memory.total()}};
+  if (dices) {
+    j["dicing_rate_requested"] = dicing.rateRequested;
+    j["dicing_edges_on_screen"] = dicing.edgesOnScreen;
+    j["dicing_edge_px_median"] = dicing.edgePxMedian;
+    j["dicing_edge_px_p99"] = dicing.edgePxP99;
+    j["dicing_edge_px_max"] = dicing.edgePxMax;
+    j["dicing_edges_over_rate"] = dicing.edgesOverRate;
+    // Memory per displaced triangle at peak: the meshes, Embree's BVH and dicing's tables
+    // (textures apart), over the triangles dicing made.
+    if (dicing.trianglesAfter > 0)
+      j["bytes_per_triangle"] = double(memory.geometry + memory.embree + memory.dicingPeak) /
+                                double(dicing.trianglesAfter);
+  }
+  return j;
+}
+
+}  // namespace relief
