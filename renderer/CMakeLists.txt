@@ -32,7 +32,7 @@ endfunction()
 
 # Bottom to top: a folder may use only folders listed before it.
 foreach(layer core image plugins textures scene displacement geometry accel render bake compare
-              study regress)
+              shard bench study regress)
   add_subdirectory(src/${layer})
 endforeach()
 

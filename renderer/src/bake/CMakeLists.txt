@@ -1,4 +1,5 @@
-# Baking a high-resolution mesh onto a low one's UVs: normal, height and occlusion maps.
+# Baking a high-resolution mesh onto a low one's UVs: normal, height and occlusion maps, and
+# the bake job (`relief bake`).
 relief_layer(bake
-  SOURCES baker.cpp
-  LAYERS render accel geometry scene image core)
+  SOURCES bake_job.cpp baker.cpp
+  LAYERS render accel geometry scene textures image core)

@@ -7,7 +7,8 @@
 #include <filesystem>
 
 #include "cli/commands.h"
-#include "cli/shards.h"
+#include "shard/shards.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_checks.h"
 #include "core/output_lock.h"

@@ -5,7 +5,9 @@
 #include <filesystem>
 
 #include "cli/commands.h"
-#include "cli/shards.h"
+#include "shard/shards.h"
+#include "compare/metrics.h"
+#include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_lock.h"
 #include "study/charts.h"

@@ -1,5 +1,6 @@
-# Comparing images: RMSE and the other metrics, FLIP, silhouettes, the comparison still.
+# Comparing images: RMSE and the other metrics, FLIP, silhouettes, the comparison still, and
+# the compare job (`relief compare`: every method rendered and measured).
 relief_layer(compare
-  SOURCES flip.cpp metrics.cpp still.cpp
-  LAYERS image core
+  SOURCES compare_job.cpp flip.cpp metrics.cpp still.cpp
+  LAYERS render scene image core
   LIBRARIES OpenImageIO::OpenImageIO)

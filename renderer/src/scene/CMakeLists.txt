@@ -5,9 +5,9 @@
 # from any folder and from an installed relief.
 relief_layer(scene
   SOURCES gltf_loader.cpp mesh.cpp mesh_normal_map.cpp procedural.cpp relief_methods.cpp
-          resources.cpp scene_loader.cpp surface.cpp tangents.cpp
+          resources.cpp scene_loader.cpp scene_request.cpp surface.cpp tangents.cpp
   LAYERS textures plugins image core
-  LIBRARIES TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO)
+  LIBRARIES TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO TBB::tbb)
 target_include_directories(relief_scene PRIVATE /usr/include/stb)
 include(${PROJECT_SOURCE_DIR}/cmake/EmbedFiles.cmake)
 relief_embed_files(relief_scene scene_files FILES ${PROJECT_SOURCE_DIR}/scenes/default.json)
