@@ -1,5 +1,14 @@
 # One plugin per file: materials/<name>.cpp becomes the loadable module <name>.so in
-# build/materials/, where build/relief looks first.
+# build/materials/, where build/relief looks first. The file name is the plugin's name
+# (RELIEF_PLUGIN_NAME), the "type" scenes write.
+#
+# materials/shared/ holds the helpers only these plugins use (the fixes for perturbed
+# normals, microfacet normal mapping, per-object warnings): included as "shared/...", by the
+# plugins and by the tests that check the helpers alone (relief_material_helpers).
+add_library(relief_material_helpers INTERFACE)
+target_include_directories(relief_material_helpers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(relief_material_helpers INTERFACE relief_plugin_api)
+
 file(GLOB RELIEF_PLUGIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 set(RELIEF_PLUGINS "" CACHE INTERNAL "names of the material plugins")
 foreach(src ${RELIEF_PLUGIN_SOURCES})
@@ -7,7 +16,8 @@ foreach(src ${RELIEF_PLUGIN_SOURCES})
   add_library(plugin_${name} MODULE ${src})
   set_target_properties(plugin_${name} PROPERTIES OUTPUT_NAME ${name} PREFIX ""
     LIBRARY_OUTPUT_DIRECTORY ${RELIEF_PLUGIN_OUTPUT_DIR} CXX_VISIBILITY_PRESET hidden)
-  target_link_libraries(plugin_${name} PRIVATE relief_plugin_api)
+  target_link_libraries(plugin_${name} PRIVATE relief_material_helpers)
+  target_compile_definitions(plugin_${name} PRIVATE RELIEF_PLUGIN_NAME="${name}")
   target_compile_options(plugin_${name} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   install(TARGETS plugin_${name} LIBRARY DESTINATION lib/relief/materials)
   list(APPEND RELIEF_PLUGINS plugin_${name})

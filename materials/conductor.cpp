@@ -1,35 +1,15 @@
-/* Metal (`conductor`): a smooth mirror or a rough GGX microfacet reflector.
-
-   Metals absorb what they do not reflect, so the whole look is the Fresnel reflectance,
-   given either physically, as a complex index of refraction eta + i k per RGB channel
-   (exact conductor Fresnel), or artistically, as the normal-incidence colour F0 with
-   Schlick's approximation (what glTF's metallic-roughness maps to).
-
-   Parameters
-     roughness  float or texture  0 = perfect mirror (a Dirac lobe, kSpecular); otherwise
-                                  GGX with α = roughness² (Burley/glTF mapping), sampled
-                                  with visible normals (Heitz 2018); height-correlated
-                                  Smith shadowing. α < 1e-3 is treated as smooth.  default 0
-                                  (data texture: the red channel is read, no sRGB decoding)
-     material   string            complex IOR preset: "Au" | "Ag" | "Cu" | "Al"  default "Au"
-     eta, k     [r, g, b]         complex IOR (instead of `material`; give both)
-     color      colour or texture F0 for Schlick's Fresnel; when given, eta/k/material are
-                                  not allowed (the glTF metallic path)
-
-   The presets are RGB fits of measured spectra, at roughly 650/550/450 nm; fine for a
-   three-channel renderer, not for spectral work.
-
-   Opaque and two-sided: seen from the back of the geometry the surface is mirrored to the
-   viewer's side. In the local frame wo.z <= 0 or wi.z <= 0 gives zero / sampling fails.
-
-   Scene example
-     "materials": {
-       "gold":   {"type": "conductor", "material": "Au", "roughness": 0.3},
-       "chrome": {"type": "conductor", "eta": [3.1, 3.1, 2.4], "k": [3.3, 3.3, 3.1]},
-       "gltf":   {"type": "conductor", "color": {"texture": "base.png"},
-                  "roughness": {"texture": "rough.png", "channel": 1}}
-     }
-*/
+// `conductor`: metal, a smooth mirror or a rough GGX microfacet reflector. Metals absorb what
+// they do not reflect, so the whole look is the Fresnel reflectance, given either physically,
+// as a complex index of refraction eta + i k per RGB channel (exact conductor Fresnel), or
+// artistically, as the normal-incidence colour F0 with Schlick's approximation (what glTF's
+// metallic-roughness maps to). Rough: GGX with α = roughness² (Burley/glTF mapping), sampled
+// with visible normals (Heitz 2018), height-correlated Smith shadowing; α < 1e-3 is a perfect
+// mirror (a Dirac lobe, kSpecular). The presets are RGB fits of measured spectra at roughly
+// 650/550/450 nm: fine for a three-channel renderer, not for spectral work. Opaque and
+// two-sided: seen from the back of the geometry the surface is mirrored to the viewer's side.
+//
+// Parameters: kParams below (`relief plugins --doc conductor` prints them).
+// Scene example: kExample below.
 #include <relief/bsdf_math.h>
 #include <relief/plugin.h>
 
@@ -37,6 +17,26 @@
 
 namespace relief {
 namespace {
+
+constexpr ParamDoc kParams[] = {
+    {"roughness", "float or data texture", "0",
+     "0 = perfect mirror; else GGX α = roughness² (a texture's red channel)"},
+    {"material", "string", "\"Au\"", "complex IOR preset: \"Au\" | \"Ag\" | \"Cu\" | \"Al\""},
+    {"eta", "[r, g, b]", "the preset's", "complex IOR, real part (> 0), instead of \"material\""},
+    {"k", "[r, g, b]", "the preset's", "complex IOR, imaginary part (>= 0), with \"eta\""},
+    {"color", "colour or texture", "none",
+     "F0 for Schlick's Fresnel (the glTF metallic path); not with eta, k or material"},
+};
+constexpr ParamGroup kParamGroups[] = {paramGroup("", kParams)};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "gold": {"type": "conductor", "material": "Au", "roughness": 0.3},
+    "chrome": {"type": "conductor", "eta": [3.1, 3.1, 2.4], "k": [3.3, 3.3, 3.1]},
+    "gltf": {"type": "conductor", "color": {"texture": "base.png"},
+             "roughness": {"texture": "rough.png", "channel": 1}}
+  }
+})";
 
 struct ComplexIor {
   const char* name;
@@ -188,5 +188,6 @@ class ConductorMaterial final : public Material {
 }  // namespace
 }  // namespace relief
 
-RELIEF_REGISTER_MATERIAL(relief::ConductorMaterial, "conductor",
-                         "metal: smooth mirror or rough GGX, complex IOR or Schlick colour")
+RELIEF_REGISTER_MATERIAL(relief::ConductorMaterial,
+                         "metal: smooth mirror or rough GGX, complex IOR or Schlick colour",
+                         relief::kParamGroups, relief::kExample)

@@ -1,44 +1,39 @@
-/* Glass and other clear dielectrics (`dielectric`): smooth or rough, reflecting and
-   transmitting.
-
-   Smooth: two Dirac lobes, mirror reflection and Snell refraction, one of which is picked
-   with probability equal to the exact Fresnel reflectance F (so the sample weight is 1 for
-   reflection and transmittance/eta² for refraction). Rough: the GGX microfacet BSDF of
-   Walter et al. 2007 ("Microfacet Models for Refraction through Rough Surfaces") with a
-   reflection and a transmission lobe, visible normals sampled from the side of wo
-   (Heitz 2018) and height-correlated Smith shadowing; the lobe is again picked by the
-   Fresnel reflectance at the sampled microfacet.
-
-   Parameters
-     ior            float             interior / exterior index of refraction    default 1.5
-                                      (1 = index-matched: light passes straight through)
-     roughness      float or texture  0 = smooth; else GGX α = roughness²       default 0
-                                      (α < 1e-3 is treated as smooth)
-     transmittance  colour or texture multiplies refracted light (alias: "tint")  default 1
-
-   Sides: the shading normal points to the exterior. wo below it (wo.z < 0 in the local
-   frame) means the path is inside the glass; Fresnel, Snell and the microfacet lobes then
-   use 1/ior. The surface is two-sided by nature, so the frame is never flipped.
-
-   Radiance scaling: radiance is not invariant across an index change (it scales with n²),
-   and this BSDF transports radiance from wi toward wo, so refracted throughput carries a
-   factor 1 / eta_rel², with eta_rel = n(wi side) / n(wo side): ior when wo is outside
-   (the camera path enters the glass), 1 / ior when it is inside. BsdfSample::eta reports
-   eta_rel (1 for reflection) so an integrator can undo the factor for Russian roulette.
-   A smooth interface therefore conserves energy as R + T · eta_rel² = 1.
-
-   Scene example
-     "materials": {
-       "glass":   {"type": "dielectric", "ior": 1.5},
-       "frosted": {"type": "dielectric", "ior": 1.5, "roughness": 0.3,
-                   "transmittance": [0.9, 0.95, 1.0]}
-     }
-*/
+// `dielectric`: glass and other clear dielectrics, smooth or rough, reflecting and
+// transmitting. Smooth: two Dirac lobes, mirror reflection and Snell refraction, one picked
+// with probability equal to the exact Fresnel reflectance. Rough: the GGX microfacet BSDF of
+// Walter et al. 2007 ("Microfacet Models for Refraction through Rough Surfaces"), visible
+// normals sampled from the side of wo (Heitz 2018), height-correlated Smith shadowing, the lobe
+// again picked by the Fresnel reflectance at the sampled microfacet. The shading normal points
+// to the exterior; wo below it means the path is inside the glass (1/ior then), so the frame is
+// never flipped. Refracted throughput carries the radiance scaling 1 / eta_rel², reported in
+// BsdfSample::eta (why: docs/materials.md).
+//
+// Parameters: kParams below (`relief plugins --doc dielectric` prints them).
+// Scene example: kExample below.
 #include <relief/bsdf_math.h>
 #include <relief/plugin.h>
 
 namespace relief {
 namespace {
+
+constexpr ParamDoc kParams[] = {
+    {"ior", "float", "1.5",
+     "interior / exterior index of refraction, > 0 (1 = index-matched: light passes straight "
+     "through)"},
+    {"roughness", "float or data texture", "0",
+     "0 = smooth; else GGX α = roughness² (α < 1e-3 is smooth)"},
+    {"transmittance", "colour or texture", "1", "multiplies refracted light, clamped to [0, 1]"},
+    {"tint", "colour or texture", "1", "another name for \"transmittance\" (give one of them)"},
+};
+constexpr ParamGroup kParamGroups[] = {paramGroup("", kParams)};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "glass": {"type": "dielectric", "ior": 1.5},
+    "frosted": {"type": "dielectric", "ior": 1.5, "roughness": 0.3,
+                "transmittance": [0.9, 0.95, 1.0]}
+  }
+})";
 
 class SmoothDielectricBsdf final : public LocalBsdf {
  public:
@@ -211,5 +206,6 @@ class DielectricMaterial final : public Material {
 }  // namespace
 }  // namespace relief
 
-RELIEF_REGISTER_MATERIAL(relief::DielectricMaterial, "dielectric",
-                         "glass: smooth or rough (GGX, Walter 2007) reflection and refraction")
+RELIEF_REGISTER_MATERIAL(relief::DielectricMaterial,
+                         "glass: smooth or rough (GGX, Walter 2007) reflection and refraction",
+                         relief::kParamGroups, relief::kExample)

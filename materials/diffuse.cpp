@@ -1,28 +1,29 @@
-/* Lambertian reflector (`diffuse`).
-
-   The simplest opaque material and the usual base under relief wrappers (bump, normal
-   map): it scatters incident light equally in all directions above the surface,
-   f = color / π, and samples the cosine-weighted hemisphere so that the sample weight is
-   exactly `color`.
-
-   Parameters
-     color   colour or texture   diffuse albedo, linear RGB, clamped to [0, 1]   default 0.5
-
-   Two-sided: seen from the back of the geometry the surface is mirrored to the viewer's
-   side. In the BSDF's local frame directions below the shading hemisphere (wo.z <= 0 or
-   wi.z <= 0) give zero and sampling fails, as in Mitsuba.
-
-   Scene example
-     "materials": {
-       "wall":  {"type": "diffuse", "color": [0.8, 0.8, 0.75]},
-       "brick": {"type": "diffuse", "color": {"texture": "brick_albedo.png"}}
-     }
-*/
+// `diffuse`: a Lambertian reflector, the simplest opaque material and the usual base under the
+// relief wrappers (`bump`, `normalmap`, ...). It scatters light equally in all directions above
+// the surface, f = color / π, and samples the cosine-weighted hemisphere so that the sample
+// weight is exactly `color`. Two-sided: seen from the back of the geometry the surface is
+// mirrored to the viewer's side; in the BSDF's local frame directions below the shading
+// hemisphere (wo.z <= 0 or wi.z <= 0) give zero and sampling fails, as in Mitsuba.
+//
+// Parameters: kParams below (`relief plugins --doc diffuse` prints them).
+// Scene example: kExample below.
 #include <relief/bsdf_math.h>
 #include <relief/plugin.h>
 
 namespace relief {
 namespace {
+
+constexpr ParamDoc kParams[] = {
+    {"color", "colour or texture", "0.5", "diffuse albedo, linear RGB, clamped to [0, 1]"},
+};
+constexpr ParamGroup kParamGroups[] = {paramGroup("", kParams)};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "wall": {"type": "diffuse", "color": [0.8, 0.8, 0.75]},
+    "brick": {"type": "diffuse", "color": {"texture": "brick_albedo.png"}}
+  }
+})";
 
 class DiffuseBsdf final : public LocalBsdf {
  public:
@@ -74,4 +75,5 @@ class DiffuseMaterial final : public Material {
 }  // namespace
 }  // namespace relief
 
-RELIEF_REGISTER_MATERIAL(relief::DiffuseMaterial, "diffuse", "Lambertian diffuse reflector")
+RELIEF_REGISTER_MATERIAL(relief::DiffuseMaterial, "Lambertian diffuse reflector",
+                         relief::kParamGroups, relief::kExample)

@@ -1,29 +1,31 @@
-/* Area light surface (`emissive`): emits a constant radiance and scatters nothing.
-
-   Any mesh with this material is a light source. It is black to incoming light (bsdf()
-   returns null), which is what a physical emitter of unknown reflectance would look like
-   and keeps emitters out of the BSDF-sampling code path.
-
-   Parameters
-     radiance   [r, g, b]  emitted radiance, linear RGB                      default 1
-     scale      float      multiplies radiance (>= 0), handy for exposure     default 1
-     two_sided  bool       emit from the back of the geometry too            default false
-
-   One-sided emitters emit toward the side the geometric normal (the triangle winding)
-   points to; sp.frontFace tells which side the viewer is on. averageEmission() is the
-   emitted radiance itself (uniform over the surface); a two-sided light emits that from
-   each side.
-
-   Scene example
-     "materials": {
-       "ceiling_light": {"type": "emissive", "radiance": [1.0, 0.9, 0.8], "scale": 20},
-       "panel":         {"type": "emissive", "radiance": 5, "two_sided": true}
-     }
-*/
+// `emissive`: an area light's surface. Any mesh with this material is a light source: it emits
+// a constant radiance and is black to incoming light (bsdf() returns null), which is what a
+// physical emitter of unknown reflectance would look like and keeps emitters out of the
+// BSDF-sampling code path. One-sided emitters emit toward the side the geometric normal (the
+// triangle winding) points to; sp.frontFace tells which side the viewer is on.
+// averageEmission() is the emitted radiance itself (uniform over the surface); a two-sided
+// light emits that from each side.
+//
+// Parameters: kParams below (`relief plugins --doc emissive` prints them).
+// Scene example: kExample below.
 #include <relief/plugin.h>
 
 namespace relief {
 namespace {
+
+constexpr ParamDoc kParams[] = {
+    {"radiance", "colour", "1", "emitted radiance, linear RGB, >= 0"},
+    {"scale", "float", "1", "multiplies radiance (>= 0), handy for exposure"},
+    {"two_sided", "bool", "false", "emit from the back of the geometry too"},
+};
+constexpr ParamGroup kParamGroups[] = {paramGroup("", kParams)};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "ceiling_light": {"type": "emissive", "radiance": [1.0, 0.9, 0.8], "scale": 20},
+    "panel": {"type": "emissive", "radiance": 5, "two_sided": true}
+  }
+})";
 
 class EmissiveMaterial final : public Material {
  public:
@@ -52,5 +54,6 @@ class EmissiveMaterial final : public Material {
 }  // namespace
 }  // namespace relief
 
-RELIEF_REGISTER_MATERIAL(relief::EmissiveMaterial, "emissive",
-                         "area light: constant radiance, one- or two-sided, no scattering")
+RELIEF_REGISTER_MATERIAL(relief::EmissiveMaterial,
+                         "area light: constant radiance, one- or two-sided, no scattering",
+                         relief::kParamGroups, relief::kExample)

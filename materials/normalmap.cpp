@@ -1,79 +1,54 @@
-// `normalmap`: shades the wrapped material with a normal read from a texture — implements the
-// seed slides' "Normal Mapping" sections I (the stored encoding R = 255·½(N_x + 1), so
-// n = 2c − 1) and III "Tangent Space" (the TBN matrix [T B N] taking a tangent-space normal to
-// model space), with glTF's conventions for the details the slides leave open.
+// `normalmap`: normal mapping as a wrapper material. The wrapped material is shaded with a
+// normal read from a texture (the sections "Normal Mapping" of the CS300 course slides "Bump
+// Mapping & Normal Mapping", with glTF's conventions for what the slides leave open): in
+// tangent space (default), n = 2c − 1 from the *linear* texel, its x and y scaled by "scale"
+// (glTF normalTexture.scale) and y negated for "convention": "directx", then taken to the world
+// by the frame [T B N] of relief/tangent_frame.h, the one `relief bake` writes maps in; in
+// object space, n = 2c − 1 is the normal itself, taken as a world-space normal (right only for
+// instances with an identity or translation transform: ShadingPoint carries no transform) and
+// put on the side of sp.n, since the map knows no winding. A normal that comes out not finite
+// or zero (a texel of (0.5, 0.5, 0.5), say) is replaced by sp.n; a texel pointing below the
+// surface is kept (garbage in the map shows as such) unless a fix replaces it. Without UVs the
+// map cannot be looked up: the surface is shaded unmapped, with one warning per object. The
+// fixes for a mapped normal that fails are in shared/normal_fixes.h; how the maps relate to
+// `bump`, and why the frame is orthonormal, in docs/bump-mapping.md.
 //
-// Tangent space (default, "space": "tangent"):
-//   n_ts = 2c − 1 from the *linear* texel (data texture: no sRGB decoding), then
-//   n_ts.xy *= "scale" (glTF normalTexture.scale), n_ts.y = −n_ts.y for "convention":
-//   "directx" (green = −Y; "opengl"/glTF is +Y). The frame at the hit:
-//   * T: sp.tangent.xyz when the host supplies per-vertex tangents (sp.tangent.w ≠ 0: glTF
-//     TANGENT, or the slides' per-vertex average of the per-triangle solutions), else sp.dpdu
-//     — the per-triangle solution of the slides' P = s1 T + t1 B, Q = s2 T + t2 B.
-//   * T is made orthogonal to N = sp.n (Gram-Schmidt) and unit length, and B = (N × T)·w with
-//     w = sp.tangent.w, or, from dpdu, w = sign((N × dP/du)·(−dP/dv)): the glTF bitangent
-//     points toward *decreasing* v (v runs down the image, +Y is up), so a mirrored UV island
-//     (dP/du reversed) gets w = −1 and the same world-space result on both sides of the seam.
-//   * N_world = normalize(T x + B y + N z).
-//   The slides keep T and B unnormalised "as they contain the scaling (bumpiness)"; glTF and
-//   MikkTSpace bakers, whose maps this reads, expect the orthonormal frame used here, and
-//   "scale" is the explicit bumpiness control. A map made from a height field by the slides'
-//   section I formula matches `bump` when its constant is a = W / (2 |dP/du|) for a W-texel-wide
-//   map and square texels on the surface (see tests/relief); `--relief normal` bakes its map
-//   against each mesh instead (renderer/src/relief/mesh_normal_map.h), which matches `bump` on
-//   any UV layout.
-// Object space ("space": "object"): n = 2c − 1 is the normal itself ("scale" and
-//   "convention" do not apply). It is taken as a *world*-space normal: ShadingPoint carries no
-//   object-to-world transform, so this is right only for instances with an identity (or pure
-//   translation) transform; rotated instances would need the host to transform it. It is put on
-//   the side of sp.n (which follows the triangle winding), since the map knows no winding.
-//
-// Lookups are filtered over the hit's footprint (sp.duvdx(), sp.duvdy()); a non-finite
-// footprint becomes a point lookup. The shading frame's s follows T.
-//
-// Robustness: degenerate UVs (dpdu zero, NaN, or parallel to N) fall back to the tangent of
-// Frame::fromNormal(sp.n), which is arbitrary but finite; a normal that comes out non-finite or
-// zero (a texel of (0.5, 0.5, 0.5), say) is replaced by sp.n. No NaN reaches the wrapped BSDF.
-// A texel pointing below the surface (n_ts.z < 0) is kept (garbage in the map shows as such)
-// unless a fix below replaces it.
-// Missing UVs: the map cannot be looked up; the surface is shaded with sp unchanged and a
-// warning naming the object is printed once.
-//
-// Failure fixes (step 6: relief/normal_fixes.h). A mapped normal can face away from the viewer
-// (black pixels at grazing views), tilt a lobe below the surface (light leaks), or see a light
-// the surface cannot (the bump terminator: hard, faceted shadow edges); steep maps gain or
-// lose energy. Each remedy is an option named after its source; those that measure closer to
-// displacement (scenes/studies/failure-modes.json) are on by default:
-//   "model"             "classic" (the mapped normal is the shading normal) | "microfacet"
-//                       (Schüssler et al. 2017: the mapped normal is one facet of a
-//                       microsurface with a tangent facet; energy conserving, no black pixels,
-//                       no leaks; noisier and slower; the classic fixes below do not apply to
-//                       it)                                                  default "classic"
-//   "tangent_facet"     microfacet only: "mirror" (the paper's explicit variant) | "same"
-//                       (the wrapped BSDF on the tangent facet too)          default "mirror"
-//   "flip_invalid"      Schüssler et al. 2017 §3 / Mitsuba 3: when wo is below the mapped
-//                       normal, mirror it about sp.n (sp.n itself if that fails too) default true
-//   "terminator"        "none" | "conty" (Conty Estevez, Pierce, Kulla 2019, Ray Tracing Gems
-//                       ch. 12: the bumps shadow each other as microfacets) | "chiang" (Chiang,
-//                       Li, Burley 2019): a shadowing factor that takes the response to 0
-//                       continuously at sp.n's horizon (soft terminator); off by default, as
-//                       both measure further from displacement                   default "none"
-//   "valid_reflection"  Cycles' ensure_valid_reflection (Keller et al. 2017): bend the normal
-//                       so that the mirror reflection of wo stays above ng        default true
-//   "leak_guard"        Mitsuba 3: no light from directions on different sides of sp.n and the
-//                       mapped normal                                             default true
-// In a scene: "relief": {"height": ..., "bump": {"terminator": "conty"}, "normal": {"model":
-// "microfacet"}}. Formulas, defaults and why they are the defaults: relief/normal_fixes.h and
-// relief/microfacet_normal_mapping.h. With every fix off the mapped normal is used as is.
-#include <relief/normal_fixes.h>
-#include <relief/object_warnings.h>
+// Parameters: kParamGroups below — its own and the fixes (normalfix::kFixParams);
+// `relief plugins --doc normalmap` prints them.
+// Scene example: kExample below; with `--relief normal` the renderer bakes the map from a
+// relief's height and builds the same, options in its "normal" object.
 #include <relief/plugin.h>
 #include <relief/tangent_frame.h>
 
 #include <cmath>
 #include <string>
 
+#include "shared/normal_fixes.h"
+#include "shared/object_warnings.h"
+
 namespace {
+
+constexpr relief::ParamDoc kParams[] = {
+    {"normals", "data texture", "[0.5, 0.5, 1]",
+     "the normal map, linear (no sRGB decoding): {\"texture\": \"file.png\"}"},
+    {"material", "material", "required", "the material shaded with the mapped normal"},
+    {"space", "string", "\"tangent\"",
+     "\"tangent\" (relief/tangent_frame.h) or \"object\" (world-space normals)"},
+    {"convention", "string", "\"opengl\"",
+     "tangent space: green is +Y (\"opengl\", glTF) or −Y (\"directx\")"},
+    {"scale", "float", "1",
+     "tangent space: multiplies the normal's x and y (glTF normalTexture.scale)"},
+};
+constexpr relief::ParamGroup kParamGroups[] = {relief::paramGroup("", kParams),
+                                               relief::normalfix::kFixGroup};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "clay": {"type": "diffuse", "color": 0.8},
+    "tiled": {"type": "normalmap", "normals": {"texture": "tiles_normal.png"},
+              "convention": "directx", "scale": 0.5, "material": "clay"}
+  }
+})";
 
 using namespace relief;
 
@@ -86,7 +61,7 @@ class NormalMapMaterial final : public Material {
   explicit NormalMapMaterial(const Params& params) {
     normals_ = params.getDataTexture("normals", Color(0.5f, 0.5f, 1.0f));
     nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'normalmap' needs the \"material\" it perturbs");
+    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it perturbs");
     const std::string space = params.getString("space", "tangent");
     if (space == "tangent") {
       objectSpace_ = false;
@@ -155,11 +130,12 @@ class NormalMapMaterial final : public Material {
   bool directX_ = false;
   bool objectSpace_ = false;
   normalfix::Options fixes_;
-  ObjectWarnings warnings_{"normalmap"};
+  ObjectWarnings warnings_{RELIEF_PLUGIN_NAME};
 };
 
 }  // namespace
 
-RELIEF_REGISTER_MATERIAL(NormalMapMaterial, "normalmap",
+RELIEF_REGISTER_MATERIAL(NormalMapMaterial,
                          "Normal mapping: shades the wrapped material with a normal from a "
-                         "tangent- or object-space normal texture")
+                         "tangent- or object-space normal texture",
+                         kParamGroups, kExample)

@@ -1,37 +1,46 @@
 // `parallax`: parallax mapping (Kaneko et al. 2001; offset limiting: Welsh 2004) as a wrapper
-// material — the seed slides' "Parallax Mapping" in the "Comparison" line-up, on the same
-// height field and scale as `bump`, `normalmap` and displacement.
+// material, on the same height field and scale as `bump`, `normalmap` and displacement ("Parallax
+// Mapped" in the comparison of the CS300 course slides "Bump Mapping & Normal Mapping"). The hit
+// is on the base surface, but the relief raises the true surface to P + h N̂: a ray that reaches
+// the base at P crossed the raised surface earlier, nearer the viewer. Parallax mapping guesses
+// where from the height at the hit alone, moving the point seen toward the viewer along the
+// tangent plane by Δ = h(uv) · wo_t / (wo · N̂) (wo_t: wo's tangential part), or by
+// Δ = h(uv) · wo_t with "offset_limit" (the shift never exceeds |h|, which tames grazing views),
+// and shades the wrapped material at uv + Δ with the bump normal there: its textures shift too.
+// It cannot do silhouettes, occlusion (one guess, no search: steep or tall relief smears; see
+// `pom`) or shadows of the relief; head-on (wo = N̂) it is exactly bump mapping.
 //
-// The hit is on the base surface, but the relief raises the true surface to P + h N̂: a ray
-// that reaches the base at P crossed the raised surface earlier, nearer the viewer. Parallax
-// mapping guesses where, from the height at the hit alone: the point seen is moved toward the
-// viewer along the tangent plane by
-//     Δ = h(uv) · wo_t / (wo · N̂)      ("offset_limit": false; wo_t: wo's tangential part), or
-//     Δ = h(uv) · wo_t                 ("offset_limit": true, default: the shift never exceeds
-//                                        |h|, which tames grazing views where 1/(wo·N̂) blows up),
-// and the wrapped material is shaded at uv' = uv + Δ in UV (Δ = a P_u + b P_v solved in the
-// tangent plane), with the bump normal of the same height at uv' (bump's options apply) and
-// bump's failure fixes. Its textures shift too: that is the point of the method.
-//
-// Cannot do: silhouettes (the outline is the base surface's), occlusion (one guess, no search:
-// steep or tall relief smears; see `pom`), shadows of the relief on itself or others.
-// Head-on (wo = N̂) it is exactly bump mapping.
-//
-// Parameters: "height" (required), "material" (required), "offset_limit" (default true), and
-// bump's "difference", "step", "derivatives", "normal_variation", "use_gradient", "model",
-// "tangent_facet", "flip_invalid", "terminator", "valid_reflection", "leak_guard".
-// In a scene the renderer builds it from a relief with `--relief parallax`; options go in the
-// relief's "parallax" object:
-//     "relief": {"height": "tiles.png", "scale": 0.05, "parallax": {"offset_limit": false}}
-// or directly:
-//     {"type": "parallax", "height": {"type": "bumps"}, "material": {"type": "diffuse"}}
+// Parameters: kParamGroups below — its own, the height's slopes (heightshading::kSlopeParams)
+// and the fixes (normalfix::kFixParams); `relief plugins --doc parallax` prints them.
+// Scene example: kExample below; with `--relief parallax` the renderer builds the same from a
+// relief, options in its "parallax" object.
 #include <relief/height_shading.h>
-#include <relief/normal_fixes.h>
 #include <relief/plugin.h>
 
 #include <cmath>
 
+#include "shared/normal_fixes.h"
+
 namespace {
+
+constexpr relief::ParamDoc kParams[] = {
+    {"height", "height field", "required", "h(u, v) in scene units, as for `bump`"},
+    {"material", "material", "required", "the material shaded at the shifted UV"},
+    {"offset_limit", "bool", "true",
+     "shift by h · wo_t (Welsh 2004) instead of h · wo_t / (wo · N̂), whose 1/(wo · N̂) is capped at "
+     "20"},
+};
+constexpr relief::ParamGroup kParamGroups[] = {relief::paramGroup("", kParams),
+                                               relief::heightshading::kSlopeGroup,
+                                               relief::normalfix::kFixGroup};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "clay": {"type": "diffuse", "color": 0.8},
+    "tiles": {"type": "parallax", "material": "clay", "offset_limit": false,
+              "height": {"type": "image", "file": "textures/tiles.png", "scale": 0.02}}
+  }
+})";
 
 using namespace relief;
 
@@ -39,9 +48,9 @@ class ParallaxMaterial final : public Material {
  public:
   explicit ParallaxMaterial(const Params& params) {
     height_ = params.getHeight("height");
-    if (!height_) params.fail("'parallax' needs a \"height\" field");
+    if (!height_) params.fail("'" RELIEF_PLUGIN_NAME "' needs a \"height\" field");
     nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'parallax' needs the \"material\" it shades");
+    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it shades");
     offsetLimit_ = params.getBool("offset_limit", true);
     settings_ = heightshading::BumpSettings::fromParams(params);
     fixes_ = normalfix::Options::fromParams(params);
@@ -89,6 +98,7 @@ class ParallaxMaterial final : public Material {
 
 }  // namespace
 
-RELIEF_REGISTER_MATERIAL(ParallaxMaterial, "parallax",
+RELIEF_REGISTER_MATERIAL(ParallaxMaterial,
                          "parallax mapping: shades the wrapped material at the UV shifted "
-                         "toward the viewer by the height, with its bump normal")
+                         "toward the viewer by the height, with its bump normal",
+                         kParamGroups, kExample)

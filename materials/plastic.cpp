@@ -1,41 +1,14 @@
-/* Coated diffuse (`plastic`): a Lambertian base under a clear dielectric coat, smooth or
-   rough. Paint, plastic, varnished wood, ceramic.
-
-   Model. The coat reflects like a dielectric interface: a Dirac mirror lobe weighted by
-   the exact Fresnel reflectance F(cos θo) when smooth, or the GGX microfacet lobe
-   F(wo·m) D G2 / (4 cos θo cos θi) when rough (α = roughness², height-correlated Smith,
-   visible-normal sampling). Let E(μ) be the coat's directional albedo at cos θ = μ (E = F
-   when smooth; tabulated per ior at creation when rough) and E_avg = 2 ∫ E(μ) μ dμ its
-   cosine-weighted average. The base is the diffuse lobe
-       f_d(wo, wi) = color / π · (1 − E(μo)) (1 − E(μi)) / (1 − E_avg),
-   the energy-coupled form of Kelemen & Szirmay-Kalos 2001. Integrating over wi gives a
-   directional albedo of exactly E(μo) + color · (1 − E(μo)), so the total never exceeds 1
-   at any angle, a white plastic is exactly white, and the whole BSDF is reciprocal
-   (both lobes are symmetric in wo and wi). The base's colour is not shifted by internal
-   reflections; `color` is the albedo of the light that gets through the coat.
-
-   Sampling picks the coat with probability E(μo) / (E(μo) + lum(color) (1 − E(μo))) (the
-   lobes' share of the albedo), else the cosine-weighted hemisphere. For a rough coat the
-   pdf and weight are those of the mixture; for a smooth coat the Dirac sample reports its
-   discrete probability and pdf() covers the diffuse part only.
-
-   Parameters
-     color      colour or texture  diffuse albedo, clamped to [0, 1]            default 0.5
-     roughness  float or texture   0 = smooth coat (Dirac); else GGX α = roughness²
-                                   (α < 1e-3 is treated as smooth)               default 0
-     ior        float              coat index of refraction, > 0                 default 1.5
-     specular   float in [0, 1]    scales the coat's reflection (E becomes
-                                   specular · E; the base gets what is left)     default 1
-
-   Opaque and two-sided: seen from the back of the geometry the surface is mirrored to the
-   viewer's side. In the local frame wo.z <= 0 or wi.z <= 0 gives zero / sampling fails.
-
-   Scene example
-     "materials": {
-       "red_plastic": {"type": "plastic", "color": [0.7, 0.1, 0.1], "roughness": 0.2},
-       "glazed_tile": {"type": "plastic", "color": {"texture": "tile.png"}, "ior": 1.6}
-     }
-*/
+// `plastic`: coated diffuse, a Lambertian base under a clear dielectric coat, smooth or rough:
+// paint, plastic, varnished wood, ceramic. The coat reflects like a dielectric interface (a
+// Dirac mirror lobe weighted by the exact Fresnel reflectance when smooth, the GGX microfacet
+// lobe with visible-normal sampling when rough); the base is the energy-coupled diffuse lobe of
+// Kelemen & Szirmay-Kalos 2001, which receives exactly what the coat does not reflect, so the
+// BSDF is reciprocal and never reflects more than comes in (a white plastic is exactly white).
+// The model, its coat albedo table and its sampling: docs/materials.md. Opaque and two-sided:
+// seen from the back of the geometry the surface is mirrored to the viewer's side.
+//
+// Parameters: kParams below (`relief plugins --doc plastic` prints them).
+// Scene example: kExample below.
 #include <relief/bsdf_math.h>
 #include <relief/plugin.h>
 
@@ -45,6 +18,23 @@
 
 namespace relief {
 namespace {
+
+constexpr ParamDoc kParams[] = {
+    {"color", "colour or texture", "0.5", "diffuse albedo of the base, clamped to [0, 1]"},
+    {"roughness", "float or data texture", "0",
+     "0 = smooth coat (Dirac); else GGX α = roughness² (α < 1e-3 is smooth)"},
+    {"ior", "float", "1.5", "the coat's index of refraction, > 0"},
+    {"specular", "float in [0, 1]", "1",
+     "scales the coat's reflection; the base gets what is left"},
+};
+constexpr ParamGroup kParamGroups[] = {paramGroup("", kParams)};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "red_plastic": {"type": "plastic", "color": [0.7, 0.1, 0.1], "roughness": 0.2},
+    "glazed_tile": {"type": "plastic", "color": {"texture": "tile.png"}, "ior": 1.6}
+  }
+})";
 
 // Directional albedo E(μ, roughness) of a rough dielectric reflection lobe for one ior, so
 // that the diffuse base can receive exactly what the coat does not reflect. Rows are
@@ -283,5 +273,6 @@ class PlasticMaterial final : public Material {
 }  // namespace
 }  // namespace relief
 
-RELIEF_REGISTER_MATERIAL(relief::PlasticMaterial, "plastic",
-                         "diffuse base under a smooth or rough dielectric coat")
+RELIEF_REGISTER_MATERIAL(relief::PlasticMaterial,
+                         "diffuse base under a smooth or rough dielectric coat",
+                         relief::kParamGroups, relief::kExample)

@@ -1,50 +1,48 @@
 // `pom`: steep parallax / parallax occlusion mapping (Kaneko 2001 → McGuire & McGuire 2005,
-// Tatarchuk 2006) as a wrapper material — the seed slides' "Steep Parallax Mapping" in the
-// "Comparison" line-up, on the same height field and scale as the other methods.
+// Tatarchuk 2006) as a wrapper material, on the same height field and scale as the other methods
+// ("Steep Parallax Mapped" in the comparison of the CS300 course slides "Bump Mapping & Normal
+// Mapping"). The view ray, continued below the hit, is marched through the relief's shell (the
+// height field's range, HeightField::range) in the tangent frame and refined by the secant where
+// it meets the height; the wrapped material is shaded there with the bump normal, so its textures
+// move with the relief, and with "self_shadow" the shell is marched toward every direction the
+// BSDF is asked about, so the relief shadows itself. Silhouettes stay the base surface's and the
+// relief casts no shadow on other objects; head-on, or on a field with no range, it is bump
+// mapping. The march, its limits and its measurements: docs/parallax-mapping.md.
 //
-// The relief is a shell over the base surface, between the height field's bounds lo ≤ h ≤ hi
-// (HeightField::range). The view ray, continued below the hit P, is followed through the
-// shell in the tangent frame: at height z above the base it is at
-//     uv(z) = uv + z · d,   d = (wo_t / (wo · N̂)) in UV (wo_t: wo's tangential part),
-// entering at z = hi and leaving at z = lo. Steps:
-//  1. March z from hi down to lo in n equal steps, n from the view angle and the footprint:
-//     the march covers |d|·(hi − lo) in UV, and a step should be no longer than the pixel's
-//     footprint (or the field's feature size, if larger): n = that length / that size, clamped
-//     to ["min_steps", "max_steps"] (default 8, 64).
-//  2. The first step where the ray is at or below the height (z ≤ h(uv(z))) brackets the hit;
-//     it is refined by the secant between the last two steps (Tatarchuk's linear refinement).
-//  3. The wrapped material is shaded at uv(z*) with the bump normal of the same height there
-//     (bump's options and fixes apply): its textures move with the relief.
-//  4. Self-shadowing ("self_shadow", default true): for every direction wi the BSDF is asked
-//     about (light samples, and its own samples), the shell is marched from the found point
-//     toward wi; a height above the ray means the relief shadows itself there and the BSDF
-//     returns 0. It multiplies f (eval and sample weight, not the pdf), so it is the visibility
-//     of the height field folded into the BSDF; the host's shadow rays still test the real
-//     geometry.
-// The shading lookup is filtered over the hit's footprint, the marches' lookups over a round
-// footprint of the same area (marchFootprint).
-//
-// Cannot do: silhouettes stay the base surface's (the shell has no outline: a bumpy sphere's
-// rim is smooth), the relief casts no shadow on other objects and receives none of its own
-// across the base surface's curvature (the shell is taken as flat in the tangent plane at the
-// hit, so it is best on gently curved surfaces), and rays that would leave the shell through
-// its side (grazing views near a mesh boundary) see the next texel tile, not the background.
-// Head-on it is bump mapping. Without a range (a plugin-made field that does not report one)
-// it shades as bump.
-//
-// Parameters: "height" (required), "material" (required), "min_steps" (8), "max_steps" (64),
-// "self_shadow" (true), and bump's options ("difference", "step", "derivatives", ...) and
-// fixes ("flip_invalid", "valid_reflection", "leak_guard", "terminator", "model").
-// In a scene: `--relief pom`, options in the relief's "pom" object:
-//     "relief": {"height": "tiles.png", "scale": 0.05, "pom": {"max_steps": 128}}
+// Parameters: kParamGroups below — its own, the height's slopes (heightshading::kSlopeParams)
+// and the fixes (normalfix::kFixParams); `relief plugins --doc pom` prints them.
+// Scene example: kExample below; with `--relief pom` the renderer builds the same from a
+// relief, options in its "pom" object.
 #include <relief/height_shading.h>
-#include <relief/normal_fixes.h>
 #include <relief/plugin.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "shared/normal_fixes.h"
+
 namespace {
+
+constexpr relief::ParamDoc kParams[] = {
+    {"height", "height field", "required",
+     "h(u, v) in scene units, as for `bump`; its range bounds the shell"},
+    {"material", "material", "required", "the material shaded where the view ray meets the height"},
+    {"min_steps", "int", "8", "fewest march steps (1 <= min_steps <= max_steps)"},
+    {"max_steps", "int", "64", "most march steps (<= 4096)"},
+    {"self_shadow", "bool", "true",
+     "march toward each light and BSDF direction: the relief shadows itself"},
+};
+constexpr relief::ParamGroup kParamGroups[] = {relief::paramGroup("", kParams),
+                                               relief::heightshading::kSlopeGroup,
+                                               relief::normalfix::kFixGroup};
+
+constexpr char kExample[] = R"({
+  "materials": {
+    "clay": {"type": "diffuse", "color": 0.8},
+    "tiles": {"type": "pom", "material": "clay", "max_steps": 128,
+              "height": {"type": "image", "file": "textures/tiles.png", "scale": 0.02}}
+  }
+})";
 
 using namespace relief;
 
@@ -62,10 +60,9 @@ struct Shell {
 // The footprint of the march's lookups: round, with the pixel footprint's area (radius
 // sqrt|det J|). At grazing views the pixel's footprint is long along the view direction,
 // which is the march's own direction in UV: the march samples that length step by step, so
-// filtering every step over all of it costs up to 15 anisotropic probes per step for little.
-// Measured on the flagship (16 spp, 1 thread): pom 0.65x the render time; whole-image RMSE
-// against displacement 0.0403 -> 0.0411 (two seeds each; the minor axis alone gave 0.0433,
-// noisier). The shading lookup at the found point keeps the full footprint.
+// filtering every step over all of it costs up to 15 anisotropic probes per step for little
+// (what it saves and costs: docs/parallax-mapping.md). The shading lookup at the found point
+// keeps the full footprint.
 void marchFootprint(vec2* duvdx, vec2* duvdy) {
   const float radius = std::sqrt(std::fabs(duvdx->x * duvdy->y - duvdx->y * duvdy->x));
   if (!std::isfinite(radius)) return;
@@ -124,9 +121,9 @@ class PomMaterial final : public Material {
  public:
   explicit PomMaterial(const Params& params) {
     height_ = params.getHeight("height");
-    if (!height_) params.fail("'pom' needs a \"height\" field");
+    if (!height_) params.fail("'" RELIEF_PLUGIN_NAME "' needs a \"height\" field");
     nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'pom' needs the \"material\" it shades");
+    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it shades");
     minSteps_ = params.getInt("min_steps", 8);
     maxSteps_ = params.getInt("max_steps", 64);
     if (minSteps_ < 1 || maxSteps_ < minSteps_ || maxSteps_ > 4096)
@@ -168,8 +165,8 @@ class PomMaterial final : public Material {
   Color averageEmission() const override { return nested_->averageEmission(); }
 
  private:
-  // Steps 1 and 2: the UV where the view ray meets the height field, the height z there and
-  // the step count used. False (sp unchanged) when there is nothing to march.
+  // The march and its secant refinement: the UV where the view ray meets the height field, the
+  // height z there and the step count used. False (sp unchanged) when there is nothing to march.
   bool march(const ShadingPoint& sp, const Shell& shell, vec2* uvHit, float* zHit,
              int* stepsUsed) const {
     const float cosView = glm::dot(sp.wo, sp.n);
@@ -226,6 +223,7 @@ class PomMaterial final : public Material {
 
 }  // namespace
 
-RELIEF_REGISTER_MATERIAL(PomMaterial, "pom",
+RELIEF_REGISTER_MATERIAL(PomMaterial,
                          "parallax occlusion mapping: marches the view ray through the height "
-                         "field and shades the wrapped material where it meets it")
+                         "field and shades the wrapped material where it meets it",
+                         kParamGroups, kExample)

@@ -5,7 +5,7 @@ set(RELIEF_SLURM_STATE ${CMAKE_BINARY_DIR}/slurm-cluster)
 
 file(GLOB RELIEF_TEST_SUPPORT CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
 add_library(relief_test_support STATIC ${RELIEF_TEST_SUPPORT})
-target_link_libraries(relief_test_support PUBLIC relief_core GTest::gtest)
+target_link_libraries(relief_test_support PUBLIC relief_core relief_material_helpers GTest::gtest)
 target_include_directories(relief_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(relief_test_support PUBLIC
   RELIEF_TEST_PLUGIN_DIR="${RELIEF_PLUGIN_OUTPUT_DIR}"

@@ -1,10 +1,10 @@
-// Tests for relief/microfacet_normal_mapping.h (Schüssler et al. 2017): the microsurface's
+// Tests for shared/microfacet_normal_mapping.h (Schüssler et al. 2017): the microsurface's
 // identities, that no wrapped-BSDF query ever has wo below its facet, chi-square of the
 // sampling against pdf(), weight = eval / pdf, the white furnace within 2% of the unperturbed
 // material for tilts up to 70°, Dirac bases, determinism and fallbacks.
 #include <gtest/gtest.h>
-#include <relief/microfacet_normal_mapping.h>
-#include <relief/normal_fixes.h>
+#include "shared/microfacet_normal_mapping.h"
+#include "shared/normal_fixes.h"
 
 #include <atomic>
 #include <cmath>

@@ -1,11 +1,11 @@
-// Tests for relief/normal_fixes.h, the fixes for bump and normal mapping: option parsing; no
+// Tests for shared/normal_fixes.h, the fixes for bump and normal mapping: option parsing; no
 // NaN/Inf with any setting on random and degenerate input; flip_invalid keeps wo above the
 // shading normal (property test) and removes the black BSDFs of grazing views; the terminator
 // terms take the response to 0 continuously at the horizon; valid_reflection keeps mirror
 // reflections above ng; leak_guard keeps light from below out; white furnace with every
 // setting. The wrapped material is a real plugin (diffuse, plastic, conductor, dielectric).
 #include <gtest/gtest.h>
-#include <relief/normal_fixes.h>
+#include "shared/normal_fixes.h"
 
 #include <cmath>
 #include <cstdio>

@@ -1,9 +1,9 @@
-// The fixes of relief/normal_fixes.h through the `bump` and `normalmap` plugins: the options
+// The fixes of shared/normal_fixes.h through the `bump` and `normalmap` plugins: the options
 // are read (and bad values rejected), the defaults flip a normal that faces away from the
 // viewer while all-off keeps it, the white furnace holds with every setting and the microfacet
 // model samples its pdf.
 #include <gtest/gtest.h>
-#include <relief/normal_fixes.h>
+#include "shared/normal_fixes.h"
 
 #include <cmath>
 #include <string>

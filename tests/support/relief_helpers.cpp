@@ -2,7 +2,7 @@
 #include "support/relief_helpers.h"
 
 #include <gtest/gtest.h>
-#include <relief/normal_fixes.h>
+#include "shared/normal_fixes.h"
 
 #include <cmath>
 #include <filesystem>

@@ -1,7 +1,21 @@
-// Shading from a height field, header-only, shared by the relief wrappers that perturb normals
-// from heights (`bump`, `parallax`, `pom`):
-//  * bumpNormal(): the normal of the displaced surface P' = P + h N̂ at the hit (Blinn 1978 in
-//    pbrt-v4's form; the derivation and every option are in materials/bump.cpp's doc block);
+// Shading from a height field, header-only: the bump mapping of the relief wrappers that
+// perturb normals from heights (`bump`, `parallax`, `pom`), and of the renderer's normal-map
+// bake (renderer/src/relief/mesh_normal_map.cpp), so a baked map shades as `bump` does.
+//  * bumpNormal(): the normal of the displaced surface at the hit (Blinn 1978, "Simulation of
+//    Wrinkled Surfaces", in pbrt-v4's BumpMap form). For
+//        P'(u, v) = P(u, v) + h(u, v) N̂(u, v)
+//    the partial derivatives are
+//        P'_u = P_u + h_u N̂ + h N̂_u,    P'_v = P_v + h_v N̂ + h N̂_v,    N' = normalize(P'_u × P'_v).
+//    P_u, P_v are sp.dpdu, sp.dpdv without their components along sp.n, so a constant height
+//    gives back sp.n on smooth-normal meshes (where dpdu × dpdv ∝ ng ≠ n); their lengths are
+//    kept: a height in scene units tilts the normal by h_u / |P_u|. N̂_u is sp.dndu without
+//    its normal component (the derivative of the *normalised* normal where the interpolated
+//    one has unit length, exactly so at the vertices); "normal_variation": false drops the
+//    h N̂_u, h N̂_v terms. N' goes on the side of sp.n through the sign of (P_u × P_v)·n, not
+//    a dot product with sp.n, so mirrored UV islands and strong slopes both keep their side.
+//    The frame's s follows P'_u, so anisotropic materials turn with the bumps. How this
+//    relates to the course's formula, and what the derivative options cost and measure:
+//    docs/bump-mapping.md.
 //  * uvOffset(): a direction in the tangent plane as a step in (u, v), for the view-dependent
 //    lookups of parallax and parallax occlusion mapping.
 // When the geometry already carries part of the height (sp.hasGeometryHeight: the hybrid
@@ -16,7 +30,30 @@
 
 namespace relief::heightshading {
 
-// How the height's slopes are found (parameters of `bump`, `parallax`, `pom`).
+// How the height's slopes h_u, h_v are found (parameters of `bump`, `parallax`, `pom`;
+// BumpSettings::fromParams reads them). Every lookup is filtered over the hit's footprint
+// (sp.duvdx(), sp.duvdy()); a footprint that is not finite becomes a point lookup.
+inline constexpr ParamDoc kSlopeParams[] = {
+    {"derivatives", "string", "\"filtered\" (\"finite\" with \"step\" or \"difference\")",
+     "\"filtered\": the derivative of the filtered height lookup itself, one lookup (fields that "
+     "cannot differentiate their lookup use finite differences); \"finite\": finite differences in "
+     "UV"},
+    {"difference", "string", "\"central\"",
+     "finite differences: \"central\" (h(u+Δu) − h(u−Δu)) / 2Δu, second order, or \"forward\" "
+     "(h(u+Δu) − h(u)) / Δu"},
+    {"step", "float", "the pixel footprint",
+     "the finite-difference step Δu = Δv in UV (clamped to >= 1e-5); by default ½(|du/dx| + "
+     "|du/dy|) from the ray differentials, or the field's feature size without them"},
+    {"normal_variation", "bool", "true",
+     "keep the terms h N̂_u, h N̂_v of the curved surface's normal (false: N̂_u = N̂_v = 0, as Blinn "
+     "and the CS300 slides simplify)"},
+    {"use_gradient", "bool", "false",
+     "finite differences: use the height field's exact gradient where it has one (procedural "
+     "fields)"},
+};
+inline constexpr ParamGroup kSlopeGroup =
+    paramGroup("slopes of the height (relief/height_shading.h)", kSlopeParams);
+
 struct BumpSettings {
   static constexpr float kMinStep = 1e-5f;  // below this, float round-off dominates
   bool central = true;                      // "difference": "central" | "forward"

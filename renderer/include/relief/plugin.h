@@ -18,6 +18,15 @@
 //  * BSDFs live in a per-thread Arena that the host resets after every sample: they must
 //    be trivially destructible and must not allocate on the heap.
 //
+// What else a plugin built outside this tree may include: the other headers of this folder,
+// all header-only and versioned with this one —
+//  * relief/bsdf_math.h: hemisphere warps, GGX with visible-normal sampling, Fresnel terms;
+//  * relief/height_shading.h: the normal of a surface displaced by a HeightField (bump
+//    mapping) and tangent-plane steps in UV; the renderer bakes normal maps with it too;
+//  * relief/tangent_frame.h: the [T B N] frame tangent-space normal maps are read and baked in.
+// The fixes for perturbed normals and the microfacet normal mapping of the relief plugins
+// (materials/shared/) are not part of this interface: they change with those plugins.
+//
 // Versioning: bump kPluginApiVersion whenever a class layout or a virtual signature
 // here changes. Adding a non-virtual inline helper does not need a bump.
 #pragma once
@@ -26,6 +35,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <iterator>
 #include <memory>
 #include <new>
 #include <string>
@@ -35,7 +45,8 @@
 namespace relief {
 
 // 2: HeightField::evalWithGradient and range, ShadingPoint::geometryHeight.
-inline constexpr int kPluginApiVersion = 2;
+// 3: PluginInfo's parameter table and scene example (ParamDoc, ParamGroup).
+inline constexpr int kPluginApiVersion = 3;
 
 using glm::vec2;
 using glm::vec3;
@@ -297,27 +308,63 @@ class Material {
 };
 
 // ---------------------------------------------------------------------------------------
+// A plugin's parameters, documented once, in the plugin: the doc block at the top of each
+// plugin refers to this table, `relief plugins --doc NAME` prints it, and a test checks that
+// it names every key the plugin reads (tests/materials/param_table_test.cpp).
+struct ParamDoc {
+  const char* name;     // the key in the material's JSON object
+  const char* type;     // what the value may be: "float", "colour or texture", ...
+  const char* def;      // the default, or "required"
+  const char* meaning;  // what it does
+};
+
+// Parameters several plugins share (the height's slopes, the fixes for perturbed normals) are
+// one group, written once beside the code that reads them; a plugin lists its own first.
+struct ParamGroup {
+  const char* title;  // "" for the plugin's own parameters; else what the group is and where
+  const ParamDoc* params;
+  size_t count;
+};
+
+template <size_t N>
+constexpr ParamGroup paramGroup(const char* title, const ParamDoc (&params)[N]) {
+  return {title, params, N};
+}
+
+// ---------------------------------------------------------------------------------------
 // The plugin entry point.
 struct PluginInfo {
   int apiVersion;
-  const char* name;     // the scene's "type"
+  const char* name;     // the scene's "type": the module's file name (RELIEF_PLUGIN_NAME)
   const char* summary;  // one line for `relief plugins`
   Material* (*create)(const Params& params);
   void (*destroy)(Material* material);
+  const ParamGroup* paramGroups;  // the parameter table, the plugin's own group first
+  size_t paramGroupCount;
+  const char* example;  // a scene snippet using the plugin (JSON), for `relief plugins --doc`
 };
 
 }  // namespace relief
 
 #define RELIEF_PLUGIN_ENTRY_NAME "relief_plugin_info"
 
-// One per plugin file: RELIEF_REGISTER_MATERIAL(DiffuseMaterial, "diffuse", "Lambertian reflector")
-// where the class has a constructor taking `const relief::Params&`.
-#define RELIEF_REGISTER_MATERIAL(Class, NAME, SUMMARY)                             \
+// One per plugin file, after the plugin's parameter groups and scene example:
+//     RELIEF_REGISTER_MATERIAL(DiffuseMaterial, "Lambertian reflector", kParamGroups, kExample)
+// where the class has a constructor taking `const relief::Params&`. The plugin's name is not
+// written here: it is RELIEF_PLUGIN_NAME, which materials/CMakeLists.txt defines from the file
+// name (bump.cpp → "bump", built as bump.so); a plugin built elsewhere defines it the same way
+// (-DRELIEF_PLUGIN_NAME=\"name\"), and the host refuses a module whose file name differs.
+#define RELIEF_REGISTER_MATERIAL(Class, SUMMARY, PARAM_GROUPS, EXAMPLE)            \
   extern "C" __attribute__((visibility("default"))) const relief::PluginInfo*      \
   relief_plugin_info() {                                                           \
     static const relief::PluginInfo info{                                          \
-        relief::kPluginApiVersion, NAME, SUMMARY,                                  \
+        relief::kPluginApiVersion,                                                 \
+        RELIEF_PLUGIN_NAME,                                                        \
+        SUMMARY,                                                                   \
         [](const relief::Params& p) -> relief::Material* { return new Class(p); }, \
-        [](relief::Material* m) { delete m; }};                                    \
+        [](relief::Material* m) { delete m; },                                     \
+        PARAM_GROUPS,                                                              \
+        std::size(PARAM_GROUPS),                                                   \
+        EXAMPLE};                                                                  \
     return &info;                                                                  \
   }

@@ -1,7 +1,7 @@
 // Microfacet-based normal mapping (Schüssler, Heitz, Hanika, Dachsbacher, "Microfacet-based
 // Normal Mapping for Robust Monte Carlo Path Tracing", ACM TOG 36(6), SIGGRAPH Asia 2017),
-// header-only, for the relief wrappers (`bump`, `normalmap`, "model": "microfacet") and for any
-// plugin that perturbs normals. Selected through relief/normal_fixes.h.
+// header-only, for the relief wrappers (`bump`, `normalmap`, `parallax`, `pom`; "model":
+// "microfacet"). Selected through shared/normal_fixes.h.
 //
 // Model (paper §3–4). The perturbed normal ωp is not used as a shading normal but as one facet
 // of a microsurface over the unperturbed normal n; a second, tangent facet
@@ -40,7 +40,7 @@
 // scattering is a Dirac lobe after a continuous one are missing (a smooth coat's reflectance
 // times the multiple-scattering share).
 //
-// Measured (tests/relief/microfacet_normal_mapping_test.cpp): white furnace of a Lambertian
+// Measured (microfacet_normal_mapping_test.cpp): white furnace of a Lambertian
 // facet 0.992–1.008 for tilts up to 70° at every view ("same": 0.993–1.009). What it looks
 // like: with the mirror, a Lambertian groove seen from above sends back what the flat surface
 // would (the mirror hands all the light to ωp), so diffuse relief mostly fades; glossy relief

@@ -1,7 +1,8 @@
 // Fixes for the ways bump and normal mapping fail in a path tracer, header-only, shared by the
-// relief wrappers (`bump`, `normalmap`) as plugin options. A wrapper computes its perturbed
-// normal and hands it, with the hit and the material it wraps, to shadePerturbed(), which
-// applies the options and returns the BSDF.
+// relief wrappers (`bump`, `normalmap`, `parallax`, `pom`) as plugin options: the one place
+// they are documented (kFixParams below is their row in each plugin's parameter table). A
+// wrapper computes its perturbed normal and hands it, with the hit and the material it wraps,
+// to shadePerturbed(), which applies the options and returns the BSDF.
 //
 // The failures: a perturbed normal that faces away from the viewer (wo below it: the wrapped
 // BSDF sees wo in its lower hemisphere and returns black, at grazing views), light leaking to
@@ -9,7 +10,7 @@
 // terminator (a perturbed normal sees a light the surface cannot: hard, faceted shadow edges
 // where the response steps from its bumped value to 0 at the horizon), energy gain or loss.
 //
-// Options (parameters of `bump` and `normalmap`; Options::fromParams reads them). The
+// Options (parameters of the four wrappers; Options::fromParams reads them). The
 // defaults are chosen on measurements: FLIP against the displacement render, averaged over the
 // nine scenes of scenes/studies/failure-modes.json (`bump`, 160×120, 16 spp; `normalmap` ranks
 // the same), each option switched against the defaults of the others. With every fix off the
@@ -18,7 +19,7 @@
 // terminator: no shading normal can light those).
 //   model             "classic" | "microfacet"                                 default "classic"
 //       classic: the perturbed normal is the shading normal, with the fixes below.
-//       microfacet: Schüssler et al. 2017, relief/microfacet_normal_mapping.h: the perturbed
+//       microfacet: Schüssler et al. 2017, shared/microfacet_normal_mapping.h: the perturbed
 //       normal is one facet of a microsurface with a tangent facet; energy conserving, no
 //       black pixels and no leaks by construction (the classic fixes do not apply to it).
 //       Not the default: it is a different surface, not a fix of this one — the mirror facet
@@ -70,18 +71,49 @@
 // Conventions: normals and directions are world space and unit; the perturbed normal comes on
 // the side of sp.n (as sp.n itself), and everything is turned to the viewer's side
 // (sp.frontFace) internally, as the wrapped material will do.
+//
+// In a scene, on a relief: "relief": {"height": ..., "bump": {"terminator": "conty"},
+// "normal": {"model": "microfacet"}}; on a wrapper: {"type": "bump", ..., "leak_guard": false}.
+// With every fix off ("flip_invalid": false, "terminator": "none", "valid_reflection": false,
+// "leak_guard": false) the perturbed normal is used as it is, the classic artefacts included.
 #pragma once
 
 #include <relief/bsdf_math.h>
-#include <relief/microfacet_normal_mapping.h>
 #include <relief/plugin.h>
 
 #include <algorithm>
 #include <cmath>
 #include <string>
 
+#include "microfacet_normal_mapping.h"
+
 namespace relief {
 namespace normalfix {
+
+// The options' rows in the parameter table of every plugin that reads them (Options::fromParams).
+inline constexpr ParamDoc kFixParams[] = {
+    {"model", "string", "\"classic\"",
+     "\"classic\": the perturbed normal is the shading normal, with the fixes below; "
+     "\"microfacet\": Schüssler et al. 2017, the perturbed normal as one facet of a microsurface "
+     "(energy conserving, noisier)"},
+    {"tangent_facet", "string", "\"mirror\"",
+     "microfacet only: the tangent facet is a mirror (\"mirror\") or has the wrapped BSDF too "
+     "(\"same\")"},
+    {"flip_invalid", "bool", "true",
+     "classic only: a normal the viewer is below is mirrored about the unperturbed one (Schüssler "
+     "et al. 2017, Mitsuba 3)"},
+    {"terminator", "string", "\"none\"",
+     "classic only: \"none\", \"conty\" (Conty Estevez et al. 2019) or \"chiang\" (Chiang et al. "
+     "2019) shadowing of the bump terminator"},
+    {"valid_reflection", "bool", "true",
+     "classic only: the normal is bent so the mirror reflection of wo stays above the surface "
+     "(Cycles, Keller et al. 2017)"},
+    {"leak_guard", "bool", "true",
+     "classic only: no light from directions on different sides of the unperturbed and the "
+     "perturbed normal (Mitsuba 3)"},
+};
+inline constexpr ParamGroup kFixGroup =
+    paramGroup("fixes for the perturbed normal (materials/shared/normal_fixes.h)", kFixParams);
 
 enum class Model { Classic, Microfacet };
 enum class Terminator { None, Conty, Chiang };
