@@ -1,7 +1,7 @@
 // `relief bake`: normal maps (and height and ambient-occlusion maps) of a high-polygon model
-// HIGH over the UV layout of a low-polygon model LOW, by casting rays — the seed slides'
-// section II: "cast rays from the low polygon version to the high polygon version, and
-// return the normal that collided with each ray".
+// HIGH over the UV layout of a low-polygon model LOW, by casting rays — section II of the
+// CS300 course slides "Bump Mapping & Normal Mapping": "cast rays from the low polygon version to
+// the high polygon version, and return the normal that collided with each ray".
 //
 // The algorithm, per texel of a width × height map over LOW's UV square:
 //   1. Coverage: LOW's triangles are rasterised in UV (texel centre, or `samples` Sobol

@@ -1,13 +1,14 @@
 // `--relief normal`'s default map: a tangent-space normal map baked against the mesh it is
 // drawn on, so that the `normalmap` plugin reading it gives back `bump`'s normal there.
 //
-// Why not the slides' image-space formula (normalmap_from_height.h, kept as the relief option
-// "normal_map": "image-space")? It turns height differences into slopes with ONE world length
-// per unit of UV, so wherever |∂P/∂u| or |∂P/∂v| differs from that length the map's slopes are
-// off by the ratio: on a UV sphere u spans 2πR·sinθ and v spans πR against sqrt(4πR²) = 3.54R
-// for the whole sphere, so slopes along u are 1.77·sinθ times too strong (1.77x at the
-// equator, fading toward the poles) and along v 0.89x; on a 2×1 plane 1.41x along u and 0.71x
-// along v (tests/relief/mesh_normal_map_test.cpp measures both).
+// Why not the image-space formula of the CS300 course slides "Bump Mapping & Normal Mapping"
+// (normalmap_from_height.h, kept as the relief option "normal_map": "image-space")? It turns
+// height differences into slopes with ONE world length per unit of UV, so wherever |∂P/∂u| or
+// |∂P/∂v| differs from that length the map's slopes are off by the ratio: on a UV sphere u spans
+// 2πR·sinθ and v spans πR against sqrt(4πR²) = 3.54R for the whole sphere, so slopes along u
+// are 1.77·sinθ times too strong (1.77x at the equator, fading toward the poles) and along v 0.89x;
+// on a 2×1 plane 1.41x along u and 0.71x along v (tests/relief/mesh_normal_map_test.cpp measures
+// both).
 //
 // The bake, per texel of the map (its centre's uv):
 //   1. where that uv is on the mesh: the mesh's triangles rasterised in UV (binned);

@@ -1,5 +1,6 @@
-// Normal maps from height maps (seed slides, section I) and their on-disk cache; see the
-// header for the formula, the orientation convention and the bump-consistent strength.
+// Normal maps from height maps (section I of the CS300 course slides "Bump Mapping & Normal
+// Mapping") and their on-disk cache; see the header for the formula, the orientation
+// convention and the bump-consistent strength.
 #include "relief/normalmap_from_height.h"
 
 #include <OpenImageIO/imageio.h>
@@ -57,7 +58,7 @@ OIIO::ImageBuf normalMapFromHeight(const OIIO::ImageBuf& height, float a, bool w
   if (!height.get_pixels(first, OIIO::TypeFloat, H.data()))
     throw std::runtime_error("normalMapFromHeight: " + height.geterror());
 
-  // Image rows run top to bottom; the slides' j runs bottom to top: j = h − 1 − row, so
+  // Image rows run top to bottom; the CS300 slides' j runs bottom to top: j = h − 1 − row, so
   // H(i, j+1) is the row above (row − 1).
   auto at = [&](int col, int row) {
     if (wrap) {

@@ -1,6 +1,6 @@
-// Tangent-space normal maps built from height maps, exactly as in the seed slides (section
-// I, "Constructing normal maps from height maps"), so normal mapping can be compared with
-// bump mapping and displacement of the *same* height field:
+// Tangent-space normal maps built from height maps, exactly as in the CS300 course slides
+// "Bump Mapping & Normal Mapping" (section I, "Constructing normal maps from height maps"), so
+// normal mapping can be compared with bump mapping and displacement of the *same* height field:
 //   S(i,j) = (1, 0, a·(H(i+1,j) − H(i−1,j))),  T(i,j) = (0, 1, a·(H(i,j+1) − H(i,j−1))),
 //   N = normalize(S × T) = normalize(−a·ΔᵢH, −a·ΔⱼH, 1),  stored as R = 0.5·(Nx + 1), ...
 // The differences are NOT halved. i counts columns left to right and j counts rows from the

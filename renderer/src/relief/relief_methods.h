@@ -13,7 +13,7 @@ namespace relief {
 // How `--relief normal` makes its map: the relief's "normal_map" option.
 enum class NormalMapSource {
   Mesh,        // "mesh" (default): baked against each mesh (relief/mesh_normal_map.h)
-  ImageSpace,  // "image-space": the slides' section I formula with one world length per UV
+  ImageSpace,  // "image-space": the CS300 slides' section I formula, one world length per UV
 };
 // The relief's "normal_map" (default "mesh"); throws InputError naming `where`.
 NormalMapSource normalMapSourceOf(const nlohmann::json& relief, const std::string& where);
@@ -24,9 +24,9 @@ int normalMapResolution(const HeightField& height, const nlohmann::json& options
                         const std::string& where);
 
 // The `normalmap` plugin spec (without "material") for `--relief normal` with "normal_map":
-// "image-space": the map is built from the height with the slides' section I formula (cached
-// on disk) and `a` chosen so that, on a surface spanning `worldPerUv` scene units per unit of
-// UV in both directions, the normal map and the bump agree. Where UVs are stretched
+// "image-space": the map is built from the height with the CS300 slides' section I formula
+// (cached on disk) and `a` chosen so that, on a surface spanning `worldPerUv` scene units per unit
+// of UV in both directions, the normal map and the bump agree. Where UVs are stretched
 // (|∂P/∂u| ≠ |∂P/∂v|, or either ≠ worldPerUv) its slopes are off by the ratio: see
 // relief/mesh_normal_map.h.
 nlohmann::json normalMapSpecFromHeight(const HeightField& height, const nlohmann::json& options,

@@ -265,7 +265,8 @@ void SceneGeometry::shadingPoint(const Hit& hit, const Ray& ray, ShadingPoint* s
   }
   sp->uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
 
-  // ∂P/∂u, ∂P/∂v: solve e1 = du1·Pu + dv1·Pv, e2 = du2·Pu + dv2·Pv (the slides' section III).
+  // ∂P/∂u, ∂P/∂v: solve e1 = du1·Pu + dv1·Pv, e2 = du2·Pu + dv2·Pv (section III of the CS300
+  // course slides "Bump Mapping & Normal Mapping").
   const glm::vec2 duv1 = uv1 - uv0, duv2 = uv2 - uv0;
   const float det = duv1.x * duv2.y - duv1.y * duv2.x;
   bool degenerateUV = !(std::abs(det) > 1e-12f);

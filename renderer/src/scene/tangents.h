@@ -1,7 +1,8 @@
 // Per-vertex tangent generators for normal mapping, and a way to compare them. Normal maps
 // are only correct with the tangent frame they were baked with; glTF assets are baked
-// against MikkTSpace, the course slides derive the simpler averaged frame. Having both lets
-// the renderer show (and the tests measure) how far apart they are.
+// against MikkTSpace, the CS300 course slides "Bump Mapping & Normal Mapping" derive the
+// simpler averaged frame. Having both lets the renderer show (and the tests measure) how far
+// apart they are.
 //
 // Conventions (plugin.h): tangent.xyz follows ∂P/∂u; w = ±1 selects the bitangent
 // cross(N, T)·w, which points toward decreasing v (the glTF/OpenGL normal-map "up").
@@ -10,7 +11,7 @@
 
 namespace relief {
 
-// The slides' construction (section III): per triangle E, F, G with P = F - E, Q = G - E
+// The CS300 slides' construction (section III): per triangle E, F, G with P = F - E, Q = G - E
 // and UV deltas (s1, t1), (s2, t2), solve P = s1·T + t1·B, Q = s2·T + t2·B for T = ∂P/∂u
 // and B = ∂P/∂v. Each vertex gets the plain average of T over the triangles that use it
 // (not normalised, not orthogonalised: the length carries the texture's scale on the
