@@ -1,6 +1,6 @@
 # Finding, loading and checking material plugins (materials/*.so) and handing them parameters.
 relief_layer(plugins
-  SOURCES json_params.cpp registry.cpp
+  SOURCES json_params.cpp plugin_doc.cpp registry.cpp
   LAYERS core
   LIBRARIES ${CMAKE_DL_LIBS})
 target_compile_definitions(relief_plugins PRIVATE

@@ -1,7 +1,7 @@
 // Microfacet-based normal mapping (Schüssler, Heitz, Hanika, Dachsbacher, "Microfacet-based
 // Normal Mapping for Robust Monte Carlo Path Tracing", ACM TOG 36(6), SIGGRAPH Asia 2017),
-// header-only, for the relief wrappers (`bump`, `normalmap`, "model": "microfacet") and for any
-// plugin that perturbs normals. Selected through relief/normal_fixes.h.
+// header-only, for the relief wrappers (`bump`, `normalmap`, `parallax`, `pom`; "model":
+// "microfacet"). Selected through shared/normal_fixes.h.
 //
 // Model (paper §3–4). The perturbed normal ωp is not used as a shading normal but as one facet
 // of a microsurface over the unperturbed normal n; a second, tangent facet
