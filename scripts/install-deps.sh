@@ -9,7 +9,7 @@ packages=(
   python3-matplotlib python3-numpy fonts-dejavu-core
   chromium
   slurm-wlm munge
-  clang libclang-rt-14-dev llvm
+  clang libclang-rt-14-dev llvm clang-format-14 git
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -9,7 +9,7 @@ build=${1:-build-sanitize}
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE= -DCMAKE_CXX_FLAGS="-O2 -g1" \
-  -DCMAKE_CXX_COMPILER=clang++ -DRELIEF_SANITIZE=address,undefined -DRELIEF_FUZZ=ON \
+  -DCMAKE_CXX_COMPILER=clang++ -DRELIEF_SANITIZE=address,undefined -DRELIEF_FUZZ=ON -DRELIEF_WERROR=ON \
   -DRELIEF_FUZZ_SECONDS="${RELIEF_FUZZ_SECONDS:-30}" "${launcher[@]}"
 cmake --build "$build" -j2
 # Leaks are reported too; abort_on_error gives a core-style stop the tests see as a crash.

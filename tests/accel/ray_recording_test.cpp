@@ -14,18 +14,19 @@ using nlohmann::json;
 using test::TempDir;
 
 json sphereOnPlane(const char* integrator) {
-  return {{"render", {{"width", 48}, {"height", 32}, {"spp", 4}, {"integrator", integrator},
-                      {"max_depth", 4}}},
-          {"camera", {{"position", {0, 1, 3}}, {"look_at", {0, 0.4, 0}}, {"fov", 45}}},
-          {"materials",
-           {{"floor", {{"type", "diffuse"}, {"color", 0.5}}},
-            {"ball", {{"type", "plastic"}, {"color", 0.4}, {"roughness", 0.3}}}}},
-          {"lights",
-           {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.3}}, {"irradiance", 3}},
-            {{"type", "environment"}, {"radiance", 0.2}}}},
-          {"objects",
-           {{{"type", "plane"}, {"size", {4, 4}}, {"material", "floor"}},
-            {{"type", "sphere"}, {"radius", 0.4}, {"position", {0, 0.4, 0}}, {"material", "ball"}}}}};
+  return {
+      {"render",
+       {{"width", 48}, {"height", 32}, {"spp", 4}, {"integrator", integrator}, {"max_depth", 4}}},
+      {"camera", {{"position", {0, 1, 3}}, {"look_at", {0, 0.4, 0}}, {"fov", 45}}},
+      {"materials",
+       {{"floor", {{"type", "diffuse"}, {"color", 0.5}}},
+        {"ball", {{"type", "plastic"}, {"color", 0.4}, {"roughness", 0.3}}}}},
+      {"lights",
+       {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.3}}, {"irradiance", 3}},
+        {{"type", "environment"}, {"radiance", 0.2}}}},
+      {"objects",
+       {{{"type", "plane"}, {"size", {4, 4}}, {"material", "floor"}},
+        {{"type", "sphere"}, {"radius", 0.4}, {"position", {0, 0.4, 0}}, {"material", "ball"}}}}};
 }
 
 TEST(RayRecording, RecordsExactlyTheRaysTheIntegratorCounts) {

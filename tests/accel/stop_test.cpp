@@ -1,9 +1,10 @@
 // A stop request (Ctrl-C, SIGTERM: core/stop.h) cancels Embree's BVH build: the constructor
 // throws Interrupted and frees the device; with the request cleared the same build succeeds.
+#include "core/stop.h"
+
 #include <gtest/gtest.h>
 
 #include "accel/embree_accel.h"
-#include "core/stop.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "support/cli_helpers.h"

@@ -7,12 +7,12 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "textures/normalmap_from_height.h"
 #include "image/image_io.h"
 #include "scene/procedural.h"
 #include "scene/tangents.h"
 #include "support/cli_helpers.h"
 #include "support/relief_helpers.h"
+#include "textures/normalmap_from_height.h"
 
 namespace relief::test {
 namespace {

@@ -20,8 +20,7 @@ TEST(BenchDicingRates, PositiveNumbersOnly) {
 TEST(Bench, ReportsEveryFigureOnATinyRender) {
   TempDir dir("relief-bench");
   BenchOptions options;
-  options.scene.scene =
-      writeSceneFile(dir / "ball.json", bumpyBallScene(12, 8, 1, "path", 0.05));
+  options.scene.scene = writeSceneFile(dir / "ball.json", bumpyBallScene(12, 8, 1, "path", 0.05));
   options.scene.spp = 1;
   options.repeats = 1;
   options.noSpeedup = true;

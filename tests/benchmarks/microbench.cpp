@@ -192,9 +192,8 @@ void runTextureLookups(benchmark::State& state, const Texture* t, Footprint kind
 
 void normalMapLookups(benchmark::State& state, Footprint kind) {
   static const json spec = normalMapSpec(kTilesHeight, kPlaneWorldPerUv);
-  runTextureLookups(state,
-                    scene().resources().texture(spec["normals"], false, "microbench normals"),
-                    kind);
+  runTextureLookups(
+      state, scene().resources().texture(spec["normals"], false, "microbench normals"), kind);
 }
 
 // The same normal map through OpenImageIO's TextureSystem alone (the fast path off).

@@ -110,11 +110,11 @@ TEST(FullDisk, StudyMergeKeepsTheOldResults) {
   const std::string oldCache = std::getenv("XDG_CACHE_HOME") ? std::getenv("XDG_CACHE_HOME") : "";
   setenv("XDG_CACHE_HOME", (dir / "cache").c_str(), 1);
   writeSceneFile(dir / "ball.json", bumpyBallScene(32, 24, 1, "path", 0.06));
-  const std::string study = writeSceneFile(
-      dir / "study.json", {{"name", "full-disk"},
-                           {"scene", "ball.json"},
-                           {"reference", {{"spp", 1}, {"dicing_rate", 2}}},
-                           {"axes", {{"method", {"bump", "normal", "parallax"}}}}});
+  const std::string study =
+      writeSceneFile(dir / "study.json", {{"name", "full-disk"},
+                                          {"scene", "ball.json"},
+                                          {"reference", {{"spp", 1}, {"dicing_rate", 2}}},
+                                          {"axes", {{"method", {"bump", "normal", "parallax"}}}}});
   const fs::path out = dir / "out";
   ProcessResult r = runRelief(
       {"study", study, "-o", out.string(), "--quiet", "--no-charts", "--shard", "0/1"}, 180);
@@ -122,8 +122,8 @@ TEST(FullDisk, StudyMergeKeepsTheOldResults) {
   // What the merge would write is bigger than the limit: three rows of ~40 columns.
   writeTextFile(out / "results.csv", kOld);
   const std::vector<std::string> before = fileNamesIn(out);
-  r = runReliefWithFileSizeLimit({"study", "--merge", out.string(), "--no-charts", "--quiet"},
-                                 600, 120);
+  r = runReliefWithFileSizeLimit({"study", "--merge", out.string(), "--no-charts", "--quiet"}, 600,
+                                 120);
   EXPECT_TRUE(r.exited && r.exitCode == 1) << r.describe();
   EXPECT_NE(r.err.find("results.csv"), std::string::npos) << r.describe();
   EXPECT_TRUE(readFileBytes(out / "results.csv") == kOld);

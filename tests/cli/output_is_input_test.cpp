@@ -32,8 +32,8 @@ void expectRefused(const std::vector<std::string>& args, const fs::path& input,
   const ProcessResult r = runRelief(args, 120);
   ASSERT_TRUE(r.exited) << r.describe();
   EXPECT_EQ(r.exitCode, 2) << r.describe();
-  EXPECT_NE(r.err.find(named), std::string::npos) << "should name " << named << ": "
-                                                  << r.describe();
+  EXPECT_NE(r.err.find(named), std::string::npos)
+      << "should name " << named << ": " << r.describe();
   EXPECT_NE(r.err.find("input"), std::string::npos) << r.describe();
   EXPECT_TRUE(readFileBytes(input) == before) << input << " was overwritten";
   for (const auto& e : fs::directory_iterator(input.parent_path()))
@@ -46,9 +46,9 @@ TEST(OutputIsInput, NormalmapOntoItsHeight) {
   writeRamp(h);
   fs::create_directory(dir / "sub");
   fs::create_symlink(h, dir / "link.png");
-  for (const std::string& out : {h.string(), (dir / "." / "h.png").string(),
-                                 (dir / "sub" / ".." / "h.png").string(),
-                                 (dir / "link.png").string()})
+  for (const std::string& out :
+       {h.string(), (dir / "." / "h.png").string(), (dir / "sub" / ".." / "h.png").string(),
+        (dir / "link.png").string()})
     expectRefused({"normalmap", h.string(), "-o", out}, h, "h.png");
 }
 
@@ -87,8 +87,7 @@ TEST(OutputIsInput, MergeOntoOneOfItsParts) {
   }
   const std::string p0 = (dir / "p0.exr").string(), p1 = (dir / "p1.exr").string();
   expectRefused({"merge", p0, p1, "-o", p1}, dir / "p1.exr", "p1.exr");
-  expectRefused({"merge", p0, p1, "-o", (dir / "." / "p0.exr").string()}, dir / "p0.exr",
-                "p0.exr");
+  expectRefused({"merge", p0, p1, "-o", (dir / "." / "p0.exr").string()}, dir / "p0.exr", "p0.exr");
 }
 
 TEST(OutputIsInput, CompareOntoItsSceneTexture) {
@@ -110,8 +109,8 @@ TEST(OutputIsInput, BakeOntoATextureOfLowOrOntoAnotherOutput) {
       dir / "low.json",
       {{"materials", {{"m", {{"type", "diffuse"}, {"color", {{"texture", "tex.png"}}}}}}},
        {"objects", {{{"type", "sphere"}, {"radius", 1}, {"material", "m"}}}}});
-  const std::string high = writeSceneFile(
-      dir / "high.json", {{"objects", {{{"type", "sphere"}, {"radius", 1.02}}}}});
+  const std::string high =
+      writeSceneFile(dir / "high.json", {{"objects", {{{"type", "sphere"}, {"radius", 1.02}}}}});
   expectRefused({"bake", "--low", low, "--high", high, "-o", (dir / "tex.png").string(), "--size",
                  "16", "--quiet"},
                 dir / "tex.png", "tex.png");

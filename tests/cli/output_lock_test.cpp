@@ -31,9 +31,8 @@ TEST(CliOutputLock, ASecondRenderOntoTheSameFileExitsTwoNamingTheFirst) {
   while (!fs::exists(lock) && first.running() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_TRUE(fs::exists(lock)) << "the render never took its lock";
-  const ProcessResult second =
-      runRelief({"render", sourcePath("scenes/default.json"), "-o", out, "--res", "64x64",
-                 "--spp", "1", "--quiet"});
+  const ProcessResult second = runRelief({"render", sourcePath("scenes/default.json"), "-o", out,
+                                          "--res", "64x64", "--spp", "1", "--quiet"});
   EXPECT_TRUE(second.exited && second.exitCode == 2) << second.describe();
   EXPECT_NE(second.err.find("pid " + std::to_string(first.pid()) + " on host " + hostName()),
             std::string::npos)
@@ -61,8 +60,8 @@ TEST(CliOutputLock, ALockedOutputIsLeftUntouchedAndAFinishedRenderLeavesNoLock) 
   EXPECT_EQ(readFileBytes(lock), holder);
 
   fs::remove(lock);
-  r = runRelief({"render", sourcePath("scenes/default.json"), "-o", out, "--res", "32x24",
-                 "--spp", "1", "--quiet"});
+  r = runRelief({"render", sourcePath("scenes/default.json"), "-o", out, "--res", "32x24", "--spp",
+                 "1", "--quiet"});
   EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
   EXPECT_NE(readFileBytes(out), "the previous image");
   EXPECT_EQ(dir.fileNames(), std::vector<std::string>{"out.png"}) << "no lock or temp file left";

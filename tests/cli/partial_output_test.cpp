@@ -24,8 +24,7 @@ std::string quickScene(const fs::path& dir) {
 
 // Minutes of sampling in many small tiles, so a signal is noticed within a fraction of a second.
 std::vector<std::string> longRender(const fs::path& out) {
-  return {"render", quickScene(out.parent_path()), "-o", out.string(), "--threads", "2",
-          "--quiet"};
+  return {"render", quickScene(out.parent_path()), "-o", out.string(), "--threads", "2", "--quiet"};
 }
 
 // A complete image at `out` (a quick render of the same scene).
@@ -134,10 +133,10 @@ TEST(PartialOutput, AnInterruptInSetUpWritesNothing) {
   // Displacement diced finely: seconds of set-up before the first tile.
   const std::string scene =
       writeSceneFile(dir / "ball.json", bumpyBallScene(640, 480, 64, "path", 0.06));
-  const ProcessResult r = interruptOnce({"render", scene, "-o", out.string(), "--relief",
-                                         "displacement", "--dicing-rate", "0.5", "--threads",
-                                         "2", "--quiet", "--stats", (dir / "stats.json").string()},
-                                        0);
+  const ProcessResult r = interruptOnce(
+      {"render", scene, "-o", out.string(), "--relief", "displacement", "--dicing-rate", "0.5",
+       "--threads", "2", "--quiet", "--stats", (dir / "stats.json").string()},
+      0);
   ASSERT_TRUE(r.exited) << r.describe();
   EXPECT_EQ(r.exitCode, 130) << r.describe();
   EXPECT_TRUE(readFileBytes(out) == complete);

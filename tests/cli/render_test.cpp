@@ -41,9 +41,9 @@ TEST(CliRender, DefaultSceneToExrHasAllChannelsAndSensibleAovs) {
   ASSERT_EQ(img.width, kWidth);
   ASSERT_EQ(img.height, kHeight);
   const std::vector<std::string> expected = {
-      "R", "G",        "B",        "A",        "N.X",        "N.Y",        "N.Z",
-      "Z", "albedo.R", "albedo.G", "albedo.B", "variance.R", "variance.G", "variance.B",
-      "id", "uv.U",    "uv.V",     "footprint"};
+      "R",          "G",          "B",        "A",        "N.X",      "N.Y",
+      "N.Z",        "Z",          "albedo.R", "albedo.G", "albedo.B", "variance.R",
+      "variance.G", "variance.B", "id",       "uv.U",     "uv.V",     "footprint"};
   std::vector<std::string> sortedGot = img.channels, sortedWant = expected;
   std::sort(sortedGot.begin(), sortedGot.end());
   std::sort(sortedWant.begin(), sortedWant.end());

@@ -141,10 +141,9 @@ TEST(CliSignal, SigintDuringCompareDicingExits130AtOnce) {
   // relief compare renders without partial images: a stop in dicing ends it the same way.
   TempDir dir("relief-signal-compare");
   const std::string scene = writeSceneFile(dir / "scene.json", slowDicingScene());
-  const Interruption i =
-      interrupt({"compare", scene, "-o", (dir / "cmp").string(), "--methods", "displacement",
-                 "--threads", "2", "--quiet"},
-                SIGINT, std::chrono::milliseconds(1500));
+  const Interruption i = interrupt({"compare", scene, "-o", (dir / "cmp").string(), "--methods",
+                                    "displacement", "--threads", "2", "--quiet"},
+                                   SIGINT, std::chrono::milliseconds(1500));
   expectPromptStop(i, "dicing");
 }
 
@@ -152,12 +151,11 @@ TEST(CliSignal, SigtermDuringBakeExits130AtOnceWritingNothing) {
   TempDir dir("relief-signal-bake");
   const std::string out = (dir / "normal.png").string();
   // Minutes of rays: 2048² texels, 16 samples and 32 occlusion rays each.
-  const Interruption i =
-      interrupt({"bake", "--low", sourcePath("scenes/bake/low.gltf"), "--high",
-                 sourcePath("scenes/bake/high.gltf"), "-o", out, "--size", "2048", "--samples",
-                 "16", "--ao-samples", "32", "--ao-map", (dir / "ao.png").string(), "--threads",
-                 "2", "--quiet"},
-                SIGTERM, std::chrono::milliseconds(1500));
+  const Interruption i = interrupt(
+      {"bake", "--low", sourcePath("scenes/bake/low.gltf"), "--high",
+       sourcePath("scenes/bake/high.gltf"), "-o", out, "--size", "2048", "--samples", "16",
+       "--ao-samples", "32", "--ao-map", (dir / "ao.png").string(), "--threads", "2", "--quiet"},
+      SIGTERM, std::chrono::milliseconds(1500));
   expectPromptStop(i, "baking");
   EXPECT_FALSE(fs::exists(out));
   EXPECT_FALSE(fs::exists(dir / "ao.png"));

@@ -43,10 +43,10 @@ TEST(ComparePlan, VariantsPutTheReferenceFirstAndRefuseMethods) {
   json scene = bumpyBallScene(16, 16, 1, "path", 0.05);
   const json ball = scene["objects"].back();
   scene["objects"].erase(scene["objects"].size() - 1);
-  scene["compare"] = {{"reference", "high"},
-                      {"variants",
-                       {{{"name", "low + map"}, {"objects", {ball}}},
-                        {{"name", "high"}, {"objects", {ball}}}}}};
+  scene["compare"] = {
+      {"reference", "high"},
+      {"variants",
+       {{{"name", "low + map"}, {"objects", {ball}}}, {{"name", "high"}, {"objects", {ball}}}}}};
   CompareJobOptions options;
   options.scene.scene = writeSceneFile(dir / "variants.json", scene);
   const ComparePlan plan = planComparison(options);
@@ -83,8 +83,8 @@ TEST(CompareJob, WritesEveryFileAndScoresTheReferenceZero) {
   EXPECT_GT(j["methods"]["bump"]["rmse"].get<double>(), 0.0);
   EXPECT_TRUE(j["methods"]["displacement"].contains("dicing_edges_on_screen"));
   EXPECT_FALSE(j["methods"]["bump"].contains("dicing_edges_on_screen"));
-  for (const char* f : {"displacement.exr", "displacement.png", "bump.exr", "bump.png",
-                        "compare.png"})
+  for (const char* f :
+       {"displacement.exr", "displacement.png", "bump.exr", "bump.png", "compare.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / "out" / f)) << f;
 }
 

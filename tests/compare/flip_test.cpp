@@ -3,9 +3,8 @@
 // brightness steps, the Hunt effect, viewing distance), and the HDR extension's exposure range.
 #include "compare/flip.h"
 
-#include <relief/plugin.h>
-
 #include <gtest/gtest.h>
+#include <relief/plugin.h>
 
 #include <cmath>
 #include <functional>

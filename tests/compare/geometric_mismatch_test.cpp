@@ -138,10 +138,11 @@ TEST(GeometricMismatch, FlagshipLowerOutlineAgainstTheFloorCounts) {
   // 0.07 (≈ 4 px) proud at their crests, a bump every 1/10 of u: many columns of the lower
   // outline must differ.
   const size_t objects = objectMismatches(ref, bump);
-  std::printf("flagship at 20 deg, bump: %zu pixels see the floor for the sphere or back; "
-              "silhouette_pixels %lld (coverage alone %lld), IoU %.4f (coverage %.4f)\n",
-              objects, (long long)e.silhouettePixels, (long long)e.coveragePixels, e.silhouetteIou,
-              e.coverageIou);
+  std::printf(
+      "flagship at 20 deg, bump: %zu pixels see the floor for the sphere or back; "
+      "silhouette_pixels %lld (coverage alone %lld), IoU %.4f (coverage %.4f)\n",
+      objects, (long long)e.silhouettePixels, (long long)e.coveragePixels, e.silhouetteIou,
+      e.coverageIou);
   EXPECT_GE(objects, 60u);
   EXPECT_GE(e.silhouettePixels, e.coveragePixels + int64_t(objects));
   EXPECT_LT(e.silhouetteIou, e.coverageIou);
@@ -197,15 +198,19 @@ TEST(GeometricMismatch, GrazingTilesHideEachOther) {
     return json{
         {"render", {{"width", 120}, {"height", 80}, {"spp", 2}, {"integrator", "whitted"}}},
         {"camera",
-         {{"position", {0, d * std::sin(e), d * std::cos(e)}}, {"look_at", {0, 0, 0}}, {"fov", 40}}},
+         {{"position", {0, d * std::sin(e), d * std::cos(e)}},
+          {"look_at", {0, 0, 0}},
+          {"fov", 40}}},
         {"materials",
          {{"floor",
            {{"type", "diffuse"},
             {"color", 0.6},
             {"relief",
              {{"height", test::sourcePath("scenes/textures/tiles.png")}, {"scale", 0.06}}}}}}},
-        {"lights", {{{"type", "directional"}, {"direction", {-0.5, -0.6, -0.4}}, {"irradiance", 3}}}},
-        {"objects", {{{"type", "plane"}, {"size", {12, 12}}, {"uv_scale", {6, 6}}, {"material", "floor"}}}}};
+        {"lights",
+         {{{"type", "directional"}, {"direction", {-0.5, -0.6, -0.4}}, {"irradiance", 3}}}},
+        {"objects",
+         {{{"type", "plane"}, {"size", {12, 12}}, {"uv_scale", {6, 6}}, {"material", "floor"}}}}};
   };
   auto sameObjectMismatches = [](const json& scene) {
     const Image ref = render(scene, ReliefMethod::Displacement);
@@ -216,8 +221,10 @@ TEST(GeometricMismatch, GrazingTilesHideEachOther) {
   };
   const int64_t grazing = sameObjectMismatches(floor(8));
   const int64_t above = sameObjectMismatches(floor(80));
-  std::printf("tiles floor, bump: %lld pixels see another point of the floor at 8 deg, %lld at "
-              "80 deg\n", (long long)grazing, (long long)above);
+  std::printf(
+      "tiles floor, bump: %lld pixels see another point of the floor at 8 deg, %lld at "
+      "80 deg\n",
+      (long long)grazing, (long long)above);
   EXPECT_GE(grazing, 200);
   EXPECT_GE(grazing, 5 * std::max<int64_t>(above, 1));
 }

@@ -4,9 +4,8 @@
 // monotone lightness and bar orientation.
 #include "compare/metrics.h"
 
-#include <relief/plugin.h>
-
 #include <gtest/gtest.h>
+#include <relief/plugin.h>
 
 #include <cmath>
 #include <functional>

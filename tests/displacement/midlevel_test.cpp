@@ -3,7 +3,6 @@
 // bump — which sees only the slopes — then agrees with displacement far better than at
 // midlevel 0, where the whole plane is lifted by 0.6·scale and every pixel sees another point.
 #include <OpenImageIO/imagebuf.h>
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -40,12 +39,12 @@ std::string writeHeight(const TempDir& dir) {
 json planeScene(const std::string& height, std::optional<double> midlevel) {
   json relief = {{"height", height}, {"scale", kScale}};
   if (midlevel) relief["midlevel"] = *midlevel;
-  return {{"render", {{"width", 96}, {"height", 72}, {"spp", 4}, {"integrator", "whitted"}}},
-          {"camera", {{"position", {0, 1.6, 1.6}}, {"look_at", {0, 0, 0}}, {"fov", 45}}},
-          {"materials", {{"floor", {{"type", "diffuse"}, {"color", 0.6}, {"relief", relief}}}}},
-          {"lights",
-           {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.3}}, {"irradiance", 3}}}},
-          {"objects", {{{"type", "plane"}, {"size", {2, 2}}, {"material", "floor"}}}}};
+  return {
+      {"render", {{"width", 96}, {"height", 72}, {"spp", 4}, {"integrator", "whitted"}}},
+      {"camera", {{"position", {0, 1.6, 1.6}}, {"look_at", {0, 0, 0}}, {"fov", 45}}},
+      {"materials", {{"floor", {{"type", "diffuse"}, {"color", 0.6}, {"relief", relief}}}}},
+      {"lights", {{{"type", "directional"}, {"direction", {-0.5, -0.7, -0.3}}, {"irradiance", 3}}}},
+      {"objects", {{{"type", "plane"}, {"size", {2, 2}}, {"material", "floor"}}}}};
 }
 
 // Mean height (world y) of the displaced plane, weighted by each triangle's area in x, z.
@@ -92,8 +91,7 @@ TEST(Midlevel, HeightFieldAppliesItToValuesAndRangeNotSlopes) {
   EXPECT_NEAR(lo1, lo0 - 0.6 * kScale, 1e-6);
   EXPECT_NEAR(hi1, hi0 - 0.6 * kScale, 1e-6);
   const vec2 uv(0.23f, 0.61f), d(0.001f, 0);
-  EXPECT_NEAR(mid->eval(uv, d, vec2(0, 0.001f)), plain->eval(uv, d, vec2(0, 0.001f)) - 0.06f,
-              1e-6);
+  EXPECT_NEAR(mid->eval(uv, d, vec2(0, 0.001f)), plain->eval(uv, d, vec2(0, 0.001f)) - 0.06f, 1e-6);
   float h0, h1;
   vec2 g0, g1;
   ASSERT_TRUE(plain->evalWithGradient(uv, d, vec2(0, 0.001f), &h0, &g0));
@@ -120,11 +118,12 @@ TEST(Midlevel, BumpAgreesWithDisplacementBetterAtTheMapsMidlevel) {
     return compareImages(ref, bump);
   };
   const ImageErrors atZero = errors(0.0), atMean = errors(kMean);
-  std::printf("bump vs displacement, midlevel 0 -> 0.6: RMSE %.4f -> %.4f, mismatched pixels %lld "
-              "-> %lld, interior pixels %lld -> %lld\n",
-              atZero.rmse, atMean.rmse, (long long)atZero.silhouettePixels,
-              (long long)atMean.silhouettePixels, (long long)atZero.interiorPixels,
-              (long long)atMean.interiorPixels);
+  std::printf(
+      "bump vs displacement, midlevel 0 -> 0.6: RMSE %.4f -> %.4f, mismatched pixels %lld "
+      "-> %lld, interior pixels %lld -> %lld\n",
+      atZero.rmse, atMean.rmse, (long long)atZero.silhouettePixels,
+      (long long)atMean.silhouettePixels, (long long)atZero.interiorPixels,
+      (long long)atMean.interiorPixels);
   // At midlevel 0 the displaced plane floats 0.06 above the base bump shades: its outline and
   // every visible point are shifted (mismatched), which dominates the error.
   EXPECT_LT(atMean.rmse, 0.25 * atZero.rmse);

@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "textures/normalmap_from_height.h"
 #include "support/bsdf_harness.h"
 #include "support/relief_helpers.h"
+#include "textures/normalmap_from_height.h"
 
 namespace relief::test {
 namespace {

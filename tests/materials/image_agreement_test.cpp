@@ -15,7 +15,8 @@ using nlohmann::json;
 
 json sinesPlaneScene() {
   return json{
-      {"render", {{"width", 64}, {"height", 64}, {"spp", 4}, {"integrator", "whitted"}, {"filter", "box"}}},
+      {"render",
+       {{"width", 64}, {"height", 64}, {"spp", 4}, {"integrator", "whitted"}, {"filter", "box"}}},
       {"camera", {{"position", {0, 1.6, 1.6}}, {"look_at", {0, 0, 0}}, {"fov", 40}}},
       {"materials",
        {{"ground",

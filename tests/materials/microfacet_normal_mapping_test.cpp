@@ -2,15 +2,16 @@
 // identities, that no wrapped-BSDF query ever has wo below its facet, chi-square of the
 // sampling against pdf(), weight = eval / pdf, the white furnace within 2% of the unperturbed
 // material for tilts up to 70°, Dirac bases, determinism and fallbacks.
-#include <gtest/gtest.h>
 #include "shared/microfacet_normal_mapping.h"
-#include "shared/normal_fixes.h"
+
+#include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "shared/normal_fixes.h"
 #include "support/bsdf_harness.h"
 #include "support/relief_helpers.h"
 

@@ -4,8 +4,9 @@
 // terms take the response to 0 continuously at the horizon; valid_reflection keeps mirror
 // reflections above ng; leak_guard keeps light from below out; white furnace with every
 // setting. The wrapped material is a real plugin (diffuse, plastic, conductor, dielectric).
-#include <gtest/gtest.h>
 #include "shared/normal_fixes.h"
+
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>

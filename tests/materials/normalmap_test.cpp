@@ -22,8 +22,7 @@ vec4 encode(const vec3& n) {
 class NormalMapTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!loadTestPlugin("normalmap"))
-      FAIL() << "normalmap.so not built in " RELIEF_TEST_PLUGIN_DIR;
+    if (!loadTestPlugin("normalmap")) FAIL() << "normalmap.so not built in " RELIEF_TEST_PLUGIN_DIR;
   }
 
   // A normal map that is `texel` everywhere, wrapped around a probe.

@@ -3,13 +3,13 @@
 // viewer while all-off keeps it, the white furnace holds with every setting and the microfacet
 // model samples its pdf.
 #include <gtest/gtest.h>
-#include "shared/normal_fixes.h"
 
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "shared/normal_fixes.h"
 #include "support/bsdf_harness.h"
 #include "support/relief_helpers.h"
 

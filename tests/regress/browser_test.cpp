@@ -13,8 +13,8 @@
 
 #include <set>
 
-#include "regress/regress_helpers.h"
 #include "image/image_io.h"
+#include "regress/regress_helpers.h"
 #include "regress/report.h"
 #include "support/cli_helpers.h"
 

@@ -13,8 +13,8 @@
 #include <cstdlib>
 #include <random>
 
-#include "regress/distributions.h"
 #include "image/image_io.h"
+#include "regress/distributions.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

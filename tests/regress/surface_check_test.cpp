@@ -3,8 +3,8 @@
 // them — an object that moved in front of another fails even though coverage is unchanged.
 #include <gtest/gtest.h>
 
-#include "regress/statistics.h"
 #include "image/image.h"
+#include "regress/statistics.h"
 
 namespace relief::regress {
 namespace {

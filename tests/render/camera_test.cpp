@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "accel/embree_accel.h"
-#include "render/renderer.h"
 #include "geometry/scene_geometry.h"
+#include "render/renderer.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

@@ -21,11 +21,11 @@
 #include <string>
 #include <vector>
 
-#include "render/camera.h"
+#include "geometry/scene_geometry.h"
 #include "image/image_io.h"
+#include "render/camera.h"
 #include "render/lights.h"
 #include "render/renderer.h"
-#include "geometry/scene_geometry.h"
 #include "support/bsdf_harness.h"
 #include "support/cli_helpers.h"
 
@@ -388,10 +388,11 @@ TEST_P(EnvironmentMap, SampledDirectionsFollowThePdf) {
 // sample's pdf is pdfFrom of its direction.
 TEST(ConstantEnvironment, SurfaceSamplesFollowTheirPdf) {
   TempDir dir("relief-envlight");
-  const json s = {{"render", {{"width", 8}, {"height", 8}, {"spp", 1}}},
-                  {"materials", {{"grey", {{"type", "diffuse"}, {"color", 0.5}}}}},
-                  {"lights", json::array({{{"type", "environment"}, {"radiance", 0.7}}})},
-                  {"objects", json::array({{{"type", "plane"}, {"size", 1}, {"material", "grey"}}})}};
+  const json s = {
+      {"render", {{"width", 8}, {"height", 8}, {"spp", 1}}},
+      {"materials", {{"grey", {{"type", "diffuse"}, {"color", 0.5}}}}},
+      {"lights", json::array({{{"type", "environment"}, {"radiance", 0.7}}})},
+      {"objects", json::array({{{"type", "plane"}, {"size", 1}, {"material", "grey"}}})}};
   const Scene scene = loadScene(writeSceneFile(dir / "scene.json", s));
   SceneGeometry geometry(scene, makeCamera(scene));
   LightSet lights(scene, geometry);

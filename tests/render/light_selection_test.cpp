@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "geometry/scene_geometry.h"
 #include "render/lights.h"
 #include "render/renderer.h"
-#include "geometry/scene_geometry.h"
 #include "support/bsdf_harness.h"
 #include "support/cli_helpers.h"
 

@@ -18,21 +18,22 @@ using nlohmann::json;
 // The light's azimuth puts the terminator inside a column of facets that face away from it
 // while their vertex normals still see it: the case the fix is for.
 json lowPolySphere(const std::string& fix) {
-  return json{{"render",
-               {{"width", 96},
-                {"height", 96},
-                {"spp", 4},
-                {"integrator", "whitted"},
-                {"shadow_terminator", fix}}},
-              {"camera", {{"position", {0, 0, 3.2}}, {"look_at", {0, 0, 0}}, {"fov", 30}}},
-              {"materials", {{"ball", {{"type", "diffuse"}, {"color", 0.7}}}}},
-              {"lights", {{{"type", "directional"}, {"direction", {-0.866, 0, -0.5}}, {"irradiance", 3}}}},
-              {"objects",
-               {{{"type", "sphere"},
-                 {"radius", 0.8},
-                 {"segments", 10},
-                 {"rings", 5},
-                 {"material", "ball"}}}}};
+  return json{
+      {"render",
+       {{"width", 96},
+        {"height", 96},
+        {"spp", 4},
+        {"integrator", "whitted"},
+        {"shadow_terminator", fix}}},
+      {"camera", {{"position", {0, 0, 3.2}}, {"look_at", {0, 0, 0}}, {"fov", 30}}},
+      {"materials", {{"ball", {{"type", "diffuse"}, {"color", 0.7}}}}},
+      {"lights", {{{"type", "directional"}, {"direction", {-0.866, 0, -0.5}}, {"irradiance", 3}}}},
+      {"objects",
+       {{{"type", "sphere"},
+         {"radius", 0.8},
+         {"segments", 10},
+         {"rings", 5},
+         {"material", "ball"}}}}};
 }
 
 // Pixels whose shading normal faces the light (N·L > 0.05) yet whose colour is black: the
@@ -63,7 +64,8 @@ TEST(ShadowTerminator, FlatMeshesAreUntouched) {
   // A plane's vertex normals equal its facet normal: the fix must not move anything, so the
   // two renders are identical.
   json scene = lowPolySphere("none");
-  scene["objects"] = {{{"type", "plane"}, {"size", 2}, {"rotation", {80, 0, 0}}, {"material", "ball"}}};
+  scene["objects"] = {
+      {{"type", "plane"}, {"size", 2}, {"rotation", {80, 0, 0}}, {"material", "ball"}}};
   TempDir dir("relief-terminator");
   const RenderResult off = renderSceneJson(scene, dir);
   scene["render"]["shadow_terminator"] = "hanika";
@@ -78,24 +80,23 @@ TEST(ShadowTerminator, FlatMeshesAreUntouched) {
 // the fix changes no visibility, so whitted (next-event estimation only) gives the same image
 // mean with and without it, within the renders' noise.
 TEST(ShadowTerminator, AreaLightsAreNotShadowedByThemselves) {
-  json scene = {{"render",
-                 {{"width", 24}, {"height", 24}, {"spp", 64}, {"integrator", "whitted"}}},
-                {"camera", {{"position", {0, 1.2, 2.6}}, {"look_at", {0, 0.5, 0}}, {"fov", 30}}},
-                {"materials",
-                 {{"ball", {{"type", "conductor"}, {"material", "Au"}, {"roughness", 0.35}}}}},
-                {"lights",
-                 {{{"type", "quad"},
-                   {"corner", {-0.5, 2.6, -0.2}},
-                   {"edge1", {1.0, 0, 0}},
-                   {"edge2", {0, 0, 1.0}},
-                   {"radiance", 10}}}},
-                {"objects",
-                 {{{"type", "sphere"},
-                   {"radius", 0.5},
-                   {"segments", 48},
-                   {"rings", 24},
-                   {"position", {0, 0.5, 0}},
-                   {"material", "ball"}}}}};
+  json scene = {
+      {"render", {{"width", 24}, {"height", 24}, {"spp", 64}, {"integrator", "whitted"}}},
+      {"camera", {{"position", {0, 1.2, 2.6}}, {"look_at", {0, 0.5, 0}}, {"fov", 30}}},
+      {"materials", {{"ball", {{"type", "conductor"}, {"material", "Au"}, {"roughness", 0.35}}}}},
+      {"lights",
+       {{{"type", "quad"},
+         {"corner", {-0.5, 2.6, -0.2}},
+         {"edge1", {1.0, 0, 0}},
+         {"edge2", {0, 0, 1.0}},
+         {"radiance", 10}}}},
+      {"objects",
+       {{{"type", "sphere"},
+         {"radius", 0.5},
+         {"segments", 48},
+         {"rings", 24},
+         {"position", {0, 0.5, 0}},
+         {"material", "ball"}}}}};
   TempDir dir("relief-terminator");
   auto mean = [](const Image& img) {
     double sum = 0;

@@ -1,9 +1,10 @@
 // The process-wide stop flag (core/stop.h), through scene loading and the Renderer: set-up
 // (normal-map baking, dicing) throws Interrupted naming the phase; sampling with a cancel flag
 // returns the tiles done as a partial image, and without one throws Interrupted.
+#include "core/stop.h"
+
 #include <gtest/gtest.h>
 
-#include "core/stop.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 #include "support/cli_helpers.h"

@@ -39,8 +39,8 @@ TEST(DefaultScene, RenderWithNoSceneIsTheRenderOfTheFile) {
   TempDir dir;
   const std::string a = (dir.path() / "a.exr").string(), b = (dir.path() / "b.exr").string();
   const std::vector<std::string> common = {"--res", "24x16", "--spp", "2", "--threads", "1"};
-  std::vector<std::string> noScene = {"render", "-o", a}, withFile = {
-      "render", sourcePath("scenes/default.json"), "-o", b};
+  std::vector<std::string> noScene = {"render", "-o", a},
+                           withFile = {"render", sourcePath("scenes/default.json"), "-o", b};
   noScene.insert(noScene.end(), common.begin(), common.end());
   withFile.insert(withFile.end(), common.begin(), common.end());
   const ProcessResult first = runRelief(noScene), second = runRelief(withFile);

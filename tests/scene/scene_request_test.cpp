@@ -67,14 +67,13 @@ TEST(SceneRequest, ArgumentsNameTheSceneAbsolutelyAndOnlyWhatWasGiven) {
   r.dicingRate = 0.1f;
   r.searchPaths = {"maps"};
   const std::vector<std::string> args = r.toArgs();
-  const std::vector<std::string> expected = {
-      std::filesystem::absolute("scenes/a.json").string(),
-      "--spp",
-      "8",
-      "--dicing-rate",
-      "0.100000001",  // every digit of the float
-      "--search-path",
-      std::filesystem::absolute("maps").string()};
+  const std::vector<std::string> expected = {std::filesystem::absolute("scenes/a.json").string(),
+                                             "--spp",
+                                             "8",
+                                             "--dicing-rate",
+                                             "0.100000001",  // every digit of the float
+                                             "--search-path",
+                                             std::filesystem::absolute("maps").string()};
   EXPECT_EQ(args, expected);
 }
 

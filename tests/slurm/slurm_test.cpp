@@ -10,8 +10,8 @@
 #include <sstream>
 #include <thread>
 
-#include "regress/regress_helpers.h"
 #include "image/image_io.h"
+#include "regress/regress_helpers.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {

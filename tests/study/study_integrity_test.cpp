@@ -159,12 +159,12 @@ TEST_F(StudyIntegrity, CtrlCDuringARunsDicingStopsTheStudyAtOnce) {
   json scene = bumpyBallScene(640, 480, 1, "path", 0.05);
   scene["render"]["dicing_max_triangles"] = 3000000;
   writeSceneFile(dir_ / "slow.json", scene);
-  const std::string study = writeSceneFile(
-      dir_ / "slow-study.json",
-      {{"name", "slow"},
-       {"scene", "slow.json"},
-       {"reference", {{"spp", 1}, {"dicing_rate", 1}}},
-       {"axes", {{"method", {"displacement"}}, {"dicing_rate", {0.02}}}}});
+  const std::string study =
+      writeSceneFile(dir_ / "slow-study.json",
+                     {{"name", "slow"},
+                      {"scene", "slow.json"},
+                      {"reference", {{"spp", 1}, {"dicing_rate", 1}}},
+                      {"axes", {{"method", {"displacement"}}, {"dicing_rate", {0.02}}}}});
   const fs::path out = dir_ / "out";
   ReliefProcess p({"study", study, "-o", out.string(), "--no-charts", "--threads", "2"});
   ASSERT_TRUE(waitFor(out / "references" / "base.exr", p)) << "no reference rendered";

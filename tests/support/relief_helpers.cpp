@@ -2,12 +2,12 @@
 #include "support/relief_helpers.h"
 
 #include <gtest/gtest.h>
-#include "shared/normal_fixes.h"
 
 #include <cmath>
 #include <filesystem>
 
 #include "core/error.h"
+#include "shared/normal_fixes.h"
 
 namespace relief::test {
 

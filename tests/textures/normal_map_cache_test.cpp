@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "textures/normalmap_from_height.h"
 #include "image/image_io.h"
 #include "support/cli_helpers.h"
+#include "textures/normalmap_from_height.h"
 #include "textures/textures.h"
 
 namespace relief {
@@ -114,8 +114,8 @@ TEST_F(NormalMapCache, RenderRebuildsATruncatedMeshNormalMap) {
   const std::string scene =
       test::writeSceneFile(dir / "ball.json", test::bumpyBallScene(48, 32, 1, "path", 0.06));
   const std::string out1 = (dir / "first.exr").string(), out2 = (dir / "second.exr").string();
-  test::ProcessResult r = test::runRelief({"render", scene, "-o", out1, "--relief", "normal",
-                                           "--quiet"});
+  test::ProcessResult r =
+      test::runRelief({"render", scene, "-o", out1, "--relief", "normal", "--quiet"});
   ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
   std::vector<fs::path> entries;
   for (const auto& e : fs::recursive_directory_iterator(cache_.path()))

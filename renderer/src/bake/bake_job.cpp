@@ -13,8 +13,9 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "textures/normalmap_from_height.h"
+#include "core/format.h"
 #include "image/image_io.h"
+#include "textures/normalmap_from_height.h"
 
 namespace fs = std::filesystem;
 
@@ -132,9 +133,7 @@ void writeGray(const std::string& path, int width, int height, const std::vector
 
 // %.9g: every float digit (std::to_string keeps six decimals, too few for small models).
 std::string exact(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+  return exactNumber(v);
 }
 
 // Encoded normals, as the normalmap plugin decodes them: c = ½(n + 1).
@@ -240,9 +239,9 @@ BakeResult bakeToFiles(const BakeJobOptions& options) {
   writeNormals(options, r);
   writeDataMaps(options, r);
   if (!options.statsPath.empty())
-    writeFileAtomically(options.statsPath,
-                        statsJson(options, o, r, loadSeconds, secondsSince(wallStart)).dump(2) +
-                            "\n");
+    writeFileAtomically(
+        options.statsPath,
+        statsJson(options, o, r, loadSeconds, secondsSince(wallStart)).dump(2) + "\n");
   if (r.trianglesOutsideUnitSquare)
     warnOnce(std::to_string(r.trianglesOutsideUnitSquare) +
              " LOW triangles have UVs outside [0,1]² (a tiling layout) and were not baked");

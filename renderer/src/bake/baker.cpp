@@ -15,8 +15,8 @@
 #include "core/progress.h"
 #include "core/sampler.h"
 #include "core/stop.h"
-#include "render/renderer.h"
 #include "geometry/scene_geometry.h"
+#include "render/renderer.h"
 
 namespace relief {
 
@@ -378,8 +378,7 @@ void fillAndPad(const BakeOptions& options, BakeResult* result) {
     n = len > 0 ? n / len : glm::vec3(0, 0, 1);
   }
   dilate(W, H, result->state, options.padding, &result->heights);
-  if (!result->occlusion.empty())
-    dilate(W, H, result->state, options.padding, &result->occlusion);
+  if (!result->occlusion.empty()) dilate(W, H, result->state, options.padding, &result->occlusion);
 }
 
 }  // namespace
@@ -418,8 +417,7 @@ BakeResult bake(const Scene& lowScene, const Scene& highScene, const BakeOptions
   if (options.aoSamples > 0) result.occlusion.assign(texels, 1.0f);
   result.state.assign(texels, TexelState::Uncovered);
 
-  const TexelBaker baker(low, high, accel, layout, options, result.cageDistance,
-                         result.aoDistance);
+  const TexelBaker baker(low, high, accel, layout, options, result.cageDistance, result.aoDistance);
   bakeRows(baker, layout, options, &result);
   if (!tallyTexels(&result))
     throw InputError(highScene.path + ": no ray from LOW (" + lowScene.path +

@@ -43,7 +43,6 @@ struct BakeOptions {
   bool quiet = false;
 };
 
-
 struct BakeResult {
   int width = 0, height = 0;
   // Row-major, row 0 = v in [0, 1/height) (the top of the image, as textures are read).

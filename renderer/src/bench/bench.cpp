@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "render/render_stats.h"
 #include "render/renderer.h"
 
@@ -18,9 +19,7 @@ namespace relief {
 namespace {
 
 std::string formatFixed(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
+  return formatString("%.2f", v);
 }
 
 // printf into a string.
@@ -268,10 +267,10 @@ std::string benchTable(const BenchResult& result) {
   if (out.contains("methods"))
     for (auto it = out["methods"].begin(); it != out["methods"].end(); ++it) {
       const nlohmann::json& m = it.value();
-      const std::string speedup =
-          m.contains("speedup") ? "   speed-up " + formatFixed(m["speedup"].get<double>()) +
-                                      "x on " + std::to_string(result.threads) + " threads"
-                                : "";
+      const std::string speedup = m.contains("speedup")
+                                      ? "   speed-up " + formatFixed(m["speedup"].get<double>()) +
+                                            "x on " + std::to_string(result.threads) + " threads"
+                                      : "";
       appendf(&s, "  relief %-21s %10.3f s        cost %.2fx none   Embree share %.2f%s\n",
               it.key().c_str(), m["render_s"].get<double>(), m["relative_cost"].get<double>(),
               m["embree_share"].get<double>(), speedup.c_str());

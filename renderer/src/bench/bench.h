@@ -11,7 +11,7 @@
 namespace relief {
 
 struct BenchOptions {
-  SceneRequest scene;  // spp defaults to 4; integrator and relief are set per measurement
+  SceneRequest scene;      // spp defaults to 4; integrator and relief are set per measurement
   bool noSpeedup = false;  // skip the one-thread renders behind each method's "speedup"
   int repeats = 2;         // the fastest of this many runs
   std::string dicingRates = "0.5,1,2,4";  // displacement set-up per rate ("" = none)

@@ -33,8 +33,7 @@ Command addMerge(CLI::App& app) {
   auto cmd = std::make_shared<MergeCommand>();
   CLI::App* sub = app.add_subcommand(
       "merge", "combine the parts of one render (relief render --crop/--samples) into one EXR");
-  sub->add_option("parts", cmd->options.parts,
-                  "the part EXRs (crops and sample ranges, any order)")
+  sub->add_option("parts", cmd->options.parts, "the part EXRs (crops and sample ranges, any order)")
       ->required();
   sub->add_option("-o,--output", cmd->options.output, "the merged image (.exr)")->required();
   sub->add_flag("--allow-incomplete", cmd->options.allowIncomplete,

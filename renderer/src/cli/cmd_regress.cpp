@@ -7,12 +7,12 @@
 #include <filesystem>
 
 #include "cli/commands.h"
-#include "shard/shards.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/json_checks.h"
 #include "core/output_lock.h"
 #include "regress/run.h"
+#include "shard/shards.h"
 
 namespace fs = std::filesystem;
 

@@ -52,7 +52,8 @@ int runRender(const RenderCommand& cmd) {
     return 130;
   }
   if (r.outcome == RenderJobResult::Outcome::Partial) {
-    const std::string kept = r.written == cmd.output ? "" : "; " + cmd.output + " is kept as it was";
+    const std::string kept =
+        r.written == cmd.output ? "" : "; " + cmd.output + " is kept as it was";
     std::fprintf(stderr,
                  "relief: interrupted: wrote the partial image %s (marked relief:partial)%s\n",
                  r.written.c_str(), kept.c_str());
@@ -69,8 +70,8 @@ int runRender(const RenderCommand& cmd) {
                  cmd.output.c_str(), formatCrop(r.crop).c_str(), r.width, r.height,
                  formatSampleRange(r.samples).c_str(), r.spp, r.renderSeconds);
   else if (!cmd.scene.quiet)
-    std::fprintf(stderr, "relief: wrote %s (%dx%d, %d spp, %.2f s)\n", cmd.output.c_str(),
-                 r.width, r.height, r.spp, r.renderSeconds);
+    std::fprintf(stderr, "relief: wrote %s (%dx%d, %d spp, %.2f s)\n", cmd.output.c_str(), r.width,
+                 r.height, r.spp, r.renderSeconds);
   return 0;
 }
 

@@ -5,11 +5,11 @@
 #include <filesystem>
 
 #include "cli/commands.h"
-#include "shard/shards.h"
 #include "compare/metrics.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/output_lock.h"
+#include "shard/shards.h"
 #include "study/charts.h"
 #include "study/runner.h"
 #include "study/study_plan.h"

@@ -14,6 +14,7 @@
 #include "compare/still.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "image/image_io.h"
 #include "render/render_stats.h"
 #include "render/renderer.h"
@@ -46,9 +47,7 @@ std::vector<std::string> splitList(const std::string& s) {
 }
 
 std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  return formatString(f, v);
 }
 
 // Loading builds normal maps from height fields: on the comparison's cores.

@@ -46,8 +46,7 @@ struct Holder {
   std::string describe() const {
     if (!valid()) return "a relief whose lock file names no owner";
     return "pid " + std::to_string(pid) + " on host " + host +
-           (started.empty() ? "" : ", since " + started) +
-           (command.empty() ? "" : ": " + command);
+           (started.empty() ? "" : ", since " + started) + (command.empty() ? "" : ": " + command);
   }
 };
 
@@ -80,7 +79,8 @@ bool alive(long pid) {
 }
 
 bool sameFile(int fd, const std::string& path) {
-  struct stat a {}, b {};
+  struct stat a {
+  }, b{};
   return fstat(fd, &a) == 0 && stat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
          a.st_ino == b.st_ino;
 }
@@ -107,8 +107,8 @@ OutputLock::OutputLock(const std::string& lockFile, const std::string& what,
     uncreatable(std::strerror(errno));
     return;
   }
-  const std::string content = "pid " + std::to_string(getpid()) + "\nhost " + host +
-                              "\nstarted " + utcNow() + "\ncommand " + commandLine() + "\n";
+  const std::string content = "pid " + std::to_string(getpid()) + "\nhost " + host + "\nstarted " +
+                              utcNow() + "\ncommand " + commandLine() + "\n";
   if (::write(fd, content.data(), content.size()) != ssize_t(content.size())) {
     const std::string why = std::strerror(errno);
     ::close(fd);

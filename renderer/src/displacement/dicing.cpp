@@ -12,6 +12,7 @@
 #include <memory>
 #include <unordered_map>
 
+#include "core/format.h"
 #include "core/stop.h"
 
 namespace relief {
@@ -1205,9 +1206,7 @@ float percentile(std::vector<float>& values, double p) {
 }
 
 std::string formatNumber(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.3g", v);
-  return buf;
+  return formatString("%.3g", v);
 }
 
 }  // namespace

@@ -91,7 +91,8 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
 
 }  // namespace
 
-SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera, DicingStats* dicing) {
+SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera,
+                             DicingStats* dicing) {
   DicingStats stats;
   std::map<size_t, Mesh> dicedOf = diceDisplacedInstances(scene, camera, &stats);
   if (dicing) *dicing = stats;

@@ -10,9 +10,9 @@
 #include <deque>
 #include <vector>
 
+#include "core/film_projection.h"
 #include "core/ray.h"
 #include "displacement/dicing.h"
-#include "core/film_projection.h"
 #include "scene/scene.h"
 #include "scene/surface.h"  // computeSurfaceDifferentials, meshSurfaceAt
 

@@ -2,9 +2,8 @@
 // bilinear lookups do not pull a flat background across UV seams (bake/baker.h and
 // scene/mesh_normal_map.h both dilate their maps this way).
 #pragma once
-#include <glm/glm.hpp>
-
 #include <cstdint>
+#include <glm/glm.hpp>
 #include <vector>
 
 namespace relief {

@@ -38,9 +38,9 @@ std::string lowerExtension(const std::string& path);
 // written to a temporary file, read back in full to prove it complete, then renamed. Throws
 // InputError for an unknown format or a missing folder, WriteError when writing fails (the
 // existing file unchanged, no temporary file left).
-void writeEncodedImage(const std::string& path,
-                       const std::function<bool(OIIO::ImageOutput& out, const std::string& name)>&
-                           encode);
+void writeEncodedImage(
+    const std::string& path,
+    const std::function<bool(OIIO::ImageOutput& out, const std::string& name)>& encode);
 
 inline float linearToSrgb(float v) {
   v = v <= 0 ? 0 : v;

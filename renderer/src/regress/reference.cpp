@@ -34,7 +34,6 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-
 const std::vector<std::string> kMeanChannels = {"R", "G", "B", "A"};
 const std::vector<std::string> kVarianceChannels = {"variance.R", "variance.G", "variance.B",
                                                     "variance.A"};

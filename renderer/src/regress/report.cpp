@@ -15,6 +15,7 @@
 #include "compare/metrics.h"
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 #include "image/image_io.h"
 #include "report_files.h"
 
@@ -26,9 +27,7 @@ namespace relief::regress {
 namespace {
 
 std::string fmt(const char* f, double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, f, v);
-  return buf;
+  return formatString(f, v);
 }
 
 std::string escapeXml(const std::string& s) {

@@ -3,8 +3,6 @@
 // over those terms.
 #include "regress/statistics.h"
 
-#include "compare/metrics.h"
-
 #include <Imath/half.h>
 
 #include <algorithm>
@@ -13,22 +11,15 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "compare/metrics.h"
+#include "core/format.h"
+
 namespace relief::regress {
 
 namespace {
 
 constexpr int kChannels = 4;  // R G B A
 const char* const kChannelNames[kChannels] = {"R", "G", "B", "A"};
-
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 std::vector<int> channelIndices(const Image& image, const std::vector<std::string>& names,
                                 const char* what) {
@@ -184,10 +175,10 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
     }
   {
     Check c{"finite", out.nonFinitePixels == 0, true, ""};
-    c.summary =
-        c.passed ? "no NaN or Inf"
-                 : format("%lld pixel(s) with NaN or Inf, the first at (%d, %d)",
-                          (long long)out.nonFinitePixels, out.firstNonFiniteX, out.firstNonFiniteY);
+    c.summary = c.passed ? "no NaN or Inf"
+                         : formatString("%lld pixel(s) with NaN or Inf, the first at (%d, %d)",
+                                        (long long)out.nonFinitePixels, out.firstNonFiniteX,
+                                        out.firstNonFiniteY);
     out.checks.push_back(c);
   }
 
@@ -209,9 +200,10 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
     }
   {
     Check c{"coverage", out.coverageMismatchPixels <= tol.coverageMismatches, true, ""};
-    c.summary = format("%lld of %lld pixels of certain coverage differ (allowed %lld)",
-                       (long long)out.coverageMismatchPixels, (long long)out.coverageCertainPixels,
-                       (long long)tol.coverageMismatches);
+    c.summary =
+        formatString("%lld of %lld pixels of certain coverage differ (allowed %lld)",
+                     (long long)out.coverageMismatchPixels, (long long)out.coverageCertainPixels,
+                     (long long)tol.coverageMismatches);
     out.checks.push_back(c);
   }
 
@@ -240,10 +232,10 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
         out.surfaceMismatchPixels += mismatch[size_t(y) * w + x];
       }
     Check c{"surface", out.surfaceMismatchPixels <= tol.surfaceMismatches, true, ""};
-    c.summary = format(
-        "%lld of %lld pixels see another surface than the reference's (allowed %lld)",
-        (long long)out.surfaceMismatchPixels, (long long)out.surfaceCertainPixels,
-        (long long)tol.surfaceMismatches);
+    c.summary =
+        formatString("%lld of %lld pixels see another surface than the reference's (allowed %lld)",
+                     (long long)out.surfaceMismatchPixels, (long long)out.surfaceCertainPixels,
+                     (long long)tol.surfaceMismatches);
     out.checks.push_back(c);
   }
 
@@ -335,7 +327,7 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
     }
   {
     Check c{"pixels", out.pixelsFailed <= out.pixelsAllowed, !absoluteMode, ""};
-    c.summary = format(
+    c.summary = formatString(
         "%lld of %lld pixels beyond |t| > %.2f (allowed %lld, pass fraction %g; Student-t, "
         "%.0f dof, %s, alpha %g: at most %.2g expected with nothing changed); max |z| %.2f",
         (long long)out.pixelsFailed, (long long)pixelCount, out.pixelCritical,
@@ -344,8 +336,8 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
         out.maxAbsPixelZ);
     if (out.pixelsExplained)
       c.summary +=
-          format("; %lld pixel channel(s) beyond it explained by the render's own variance",
-                 (long long)out.pixelsExplained);
+          formatString("; %lld pixel channel(s) beyond it explained by the render's own variance",
+                       (long long)out.pixelsExplained);
     out.checks.push_back(c);
   }
 
@@ -389,11 +381,11 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
       out.meanDof = std::min(out.meanDof, dof);
       out.meanCritical = std::max(out.meanCritical, critical);
       if (std::fabs(out.meanZ[c]) > critical) passed = false;
-      detail += format("%s%s z %+.2f", c ? ", " : "", kChannelNames[c], out.meanZ[c]);
+      detail += formatString("%s%s z %+.2f", c ? ", " : "", kChannelNames[c], out.meanZ[c]);
     }
     Check c{"mean", passed, !absoluteMode, ""};
-    c.summary = detail + format(" (critical %.2f, alpha %g over 4 channels, dof >= %.0f)",
-                                out.meanCritical, tol.alpha, out.meanDof);
+    c.summary = detail + formatString(" (critical %.2f, alpha %g over 4 channels, dof >= %.0f)",
+                                      out.meanCritical, tol.alpha, out.meanDof);
     out.checks.push_back(c);
   }
 
@@ -421,18 +413,18 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
           if (std::fabs(z) > critical) failed = true;
           if (std::fabs(excess) > out.maxTileExcess) {
             out.maxTileExcess = std::fabs(excess);
-            worst = format("; worst tile (%d, %d) %s z %+.2f, critical %.2f", tx, ty,
-                           kChannelNames[c], z, critical);
+            worst = formatString("; worst tile (%d, %d) %s z %+.2f, critical %.2f", tx, ty,
+                                 kChannelNames[c], z, critical);
           }
         }
         out.tileZ[size_t(ty) * out.tilesX + tx] = signedExcess;
         if (failed) ++out.tilesFailed;
       }
     Check c{"tiles", out.tilesFailed == 0, !absoluteMode, ""};
-    c.summary =
-        format("%d of %d tiles (%dx%d grid) biased at alpha %g over %.0f tests", out.tilesFailed,
-               out.tilesX * out.tilesY, out.tilesX, out.tilesY, tol.alpha, tests) +
-        worst;
+    c.summary = formatString("%d of %d tiles (%dx%d grid) biased at alpha %g over %.0f tests",
+                             out.tilesFailed, out.tilesX * out.tilesY, out.tilesX, out.tilesY,
+                             tol.alpha, tests) +
+                worst;
     out.checks.push_back(c);
   }
 
@@ -444,16 +436,17 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
       out.noiseRatio = out.filmToReplicaVariance / ref;
       c.passed = out.noiseRatio <= tol.noiseFactor;
       c.summary =
-          format("film / replica variance %.3g, the replicas' own %.3g: x%.3f (allowed x%g)",
-                 out.filmToReplicaVariance, ref, out.noiseRatio, tol.noiseFactor);
+          formatString("film / replica variance %.3g, the replicas' own %.3g: x%.3f (allowed x%g)",
+                       out.filmToReplicaVariance, ref, out.noiseRatio, tol.noiseFactor);
     } else {
       c.summary = ref > 0 ? "no pixel with a measurable variance"
                           : "no noise figure: the reference's variance is below what half floats "
                             "resolve";
     }
     if (out.outlierTerms)
-      c.summary += format("; %lld pixel channel(s) with a rare event none of the replicas drew",
-                          (long long)out.outlierTerms);
+      c.summary +=
+          formatString("; %lld pixel channel(s) with a rare event none of the replicas drew",
+                       (long long)out.outlierTerms);
     out.checks.push_back(c);
   }
 
@@ -466,10 +459,10 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
       const double rel = diff == 0 ? 0 : (ref != 0 ? diff / std::fabs(ref) : INFINITY);
       out.meanRelativeDifference[c] = rel;
       if (std::fabs(rel) > tol.meanTolerance) passed = false;
-      detail += format("%s%s %+.3f%%", c ? ", " : "", kChannelNames[c], 100 * rel);
+      detail += formatString("%s%s %+.3f%%", c ? ", " : "", kChannelNames[c], 100 * rel);
     }
     Check c{"mean_tol", passed, true, ""};
-    c.summary = "image mean " + detail + format(" (tolerance %g%%)", 100 * tol.meanTolerance);
+    c.summary = "image mean " + detail + formatString(" (tolerance %g%%)", 100 * tol.meanTolerance);
     out.checks.push_back(c);
   }
 
@@ -484,10 +477,11 @@ Comparison compareToReference(const Image& renderIn, int renderSpp, const Refere
     const bool passed = !(double(out.absoluteFailPixels) > tol.failPercent / 100.0 * pixelCount) &&
                         !(out.absoluteMaxError > tol.hardFail);
     Check c{"absolute", passed, true, ""};
-    c.summary = format("%lld of %lld pixels differ by more than %g (allowed %g%%); max error %.4g",
-                       (long long)out.absoluteFailPixels, (long long)pixelCount, tol.fail,
-                       tol.failPercent, out.absoluteMaxError);
-    if (std::isfinite(tol.hardFail)) c.summary += format(" (hardfail %g)", tol.hardFail);
+    c.summary =
+        formatString("%lld of %lld pixels differ by more than %g (allowed %g%%); max error %.4g",
+                     (long long)out.absoluteFailPixels, (long long)pixelCount, tol.fail,
+                     tol.failPercent, out.absoluteMaxError);
+    if (std::isfinite(tol.hardFail)) c.summary += formatString(" (hardfail %g)", tol.hardFail);
     out.checks.push_back(c);
   }
 

@@ -89,8 +89,8 @@
 #include <string>
 #include <vector>
 
-#include "regress/distributions.h"
 #include "image/image.h"
+#include "regress/distributions.h"
 
 namespace relief::regress {
 

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/json_checks.h"
 
 namespace fs = std::filesystem;
@@ -29,10 +30,20 @@ const std::set<std::string> kSettingKeys = {"res",    "spp",       "seed",      
                                             "relief", "max_depth", "dicing_rate", "replicas"};
 const std::set<std::string> kCaseOnlyKeys = {"name",  "description", "comment",     "scene",
                                              "patch", "tolerance",   "perf_factor", "perf_slack"};
-const std::set<std::string> kToleranceKeys = {
-    "mode",        "alpha",          "correction",   "pass_fraction",       "sigma_floor",
-    "tiles",       "mean_tolerance", "noise_factor", "coverage_mismatches", "surface_mismatches", "fail",
-    "failpercent", "hardfail",       "comment"};
+const std::set<std::string> kToleranceKeys = {"mode",
+                                              "alpha",
+                                              "correction",
+                                              "pass_fraction",
+                                              "sigma_floor",
+                                              "tiles",
+                                              "mean_tolerance",
+                                              "noise_factor",
+                                              "coverage_mismatches",
+                                              "surface_mismatches",
+                                              "fail",
+                                              "failpercent",
+                                              "hardfail",
+                                              "comment"};
 
 std::string joinKeys(const std::set<std::string>& keys) {
   std::string s;
@@ -334,14 +345,7 @@ Suite loadSuiteFile(const std::string& path, std::vector<std::string>& including
 }  // namespace
 
 std::string hashHex(const std::string& bytes) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
-  return buf;
+  return hex64(fnv1a64(bytes, kStoredHashBasis));
 }
 
 Tolerance parseTolerance(const json& j, const Tolerance& base, const std::string& where) {

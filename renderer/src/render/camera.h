@@ -15,8 +15,7 @@ class Camera : public FilmProjection {
  public:
   Camera() = default;
   // fovY in degrees; toWorld maps camera space (looking down -Z, +Y up) to world.
-  Camera(const glm::mat4& toWorld, float fovYDeg, int width, int height)
-      : toWorld_(toWorld) {
+  Camera(const glm::mat4& toWorld, float fovYDeg, int width, int height) {
     width_ = width;
     height_ = height;
     tanHalf_ = std::tan(glm::radians(fovYDeg) * 0.5f);
@@ -54,7 +53,6 @@ class Camera : public FilmProjection {
   }
 
  private:
-  glm::mat4 toWorld_{1};
   float tanHalf_ = 0.5f, aspect_ = 1;
 };
 

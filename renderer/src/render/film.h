@@ -23,9 +23,9 @@ struct RadianceSample {
 // in every render of a scene whatever the method, seed or spp, so two renders can be asked
 // whether they see the same surface there (compare/metrics.h, the geometric mismatch).
 struct SurfaceSample {
-  uint32_t id = 0;       // object (instance) index + 1; 0 where the ray escapes
-  vec2 uv{0};            // the base surface's (u, v) at the hit (diced meshes keep the base's)
-  float footprint = 0;   // the pixel's extent there in UV: max(|∂uv/∂x|, |∂uv/∂y|)
+  uint32_t id = 0;      // object (instance) index + 1; 0 where the ray escapes
+  vec2 uv{0};           // the base surface's (u, v) at the hit (diced meshes keep the base's)
+  float footprint = 0;  // the pixel's extent there in UV: max(|∂uv/∂x|, |∂uv/∂y|)
 };
 class Film {
  public:

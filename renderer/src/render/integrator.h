@@ -10,9 +10,9 @@
 #include "accel/embree_accel.h"
 #include "core/ray.h"
 #include "core/sampler.h"
+#include "geometry/scene_geometry.h"
 #include "render/film.h"
 #include "render/lights.h"
-#include "geometry/scene_geometry.h"
 #include "scene/scene.h"
 
 namespace relief {

@@ -5,32 +5,13 @@
 #include <iterator>
 
 #include "core/error.h"
+#include "core/format.h"
+#include "core/hash.h"
 #include "image/image_io.h"
 
 namespace relief {
 
 namespace {
-
-// FNV-1a, 64-bit: stable across machines and builds, which is all a fingerprint needs.
-uint64_t fnv1a(const char* data, size_t size, uint64_t h = 0xcbf29ce484222325ull) {
-  for (size_t i = 0; i < size; ++i) {
-    h ^= (unsigned char)data[i];
-    h *= 0x100000001b3ull;
-  }
-  return h;
-}
-
-std::string hex64(uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)v);
-  return buf;
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
 
 // Strict non-negative integer (no sign, no spaces, no trailing text).
 bool parseInt(const std::string& s, size_t* pos, int* out) {
@@ -101,15 +82,15 @@ std::string renderFingerprint(const Scene& scene) {
   std::ifstream in(scene.path, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   // A scene built in memory (a study's variant) has no file: its name stands in.
-  text += "scene " + (in ? hex64(fnv1a(bytes.data(), bytes.size())) : scene.path) + "\n";
+  text += "scene " + (in ? hex64(fnv1a64(bytes)) : scene.path) + "\n";
   text += "size " + std::to_string(r.width) + "x" + std::to_string(r.height) + "\n";
   text += "spp " + std::to_string(r.spp) + "\nseed " + std::to_string(r.seed) + "\n";
   text += "integrator " + r.integrator + "\nmax_depth " + std::to_string(r.maxDepth) + "\n";
-  text += "filter " + r.filter + " " + number(r.filterRadius) + "\n";
+  text += "filter " + r.filter + " " + exactNumber(r.filterRadius) + "\n";
   text += std::string("relief ") + reliefMethodName(r.relief) + "\n";
-  text += "dicing " + number(r.dicingRate) + " " + number(r.hybridDicingRate) + "\n";
+  text += "dicing " + exactNumber(r.dicingRate) + " " + exactNumber(r.hybridDicingRate) + "\n";
   text += "shadow_terminator " + std::to_string(int(r.shadowTerminator)) + "\n";
-  return hex64(fnv1a(text.data(), text.size()));
+  return hex64(fnv1a64(text));
 }
 
 void setRenderMetadata(Image& image, const Scene& scene) {

@@ -59,13 +59,13 @@ void resolvePart(const RenderJobOptions& options, const Scene& scene, PixelRect*
   }
   if (options.samples.empty()) *samples = {0, spp};
   if (!PixelRect{0, 0, width, height}.contains(*crop) || crop->empty())
-    throw InputError("--crop " + options.crop + ": not inside the " + std::to_string(width) +
-                     "x" + std::to_string(height) +
+    throw InputError("--crop " + options.crop + ": not inside the " + std::to_string(width) + "x" +
+                     std::to_string(height) +
                      " image (need 0 <= X0 < X1 <= " + std::to_string(width) +
                      " and 0 <= Y0 < Y1 <= " + std::to_string(height) + ")");
   if (samples->begin >= samples->end || samples->end > spp)
-    throw InputError("--samples " + options.samples + ": need 0 <= A < B <= " +
-                     std::to_string(spp) +
+    throw InputError("--samples " + options.samples +
+                     ": need 0 <= A < B <= " + std::to_string(spp) +
                      " (the scene's spp; a part holds sample indices A..B-1 of each pixel)");
 }
 
@@ -206,8 +206,7 @@ RenderJobResult renderToFile(const RenderJobOptions& options) {
     warnOnce(std::to_string(r.stats.rays.nonFinite) +
              " samples had NaN/Inf radiance and were dropped");
   if (!statsPath.empty())
-    writeFileAtomically(statsPath,
-                        statsJson(scene, r, options.scene.threads, wall).dump(2) + "\n");
+    writeFileAtomically(statsPath, statsJson(scene, r, options.scene.threads, wall).dump(2) + "\n");
   result.outcome =
       r.stats.partial ? RenderJobResult::Outcome::Partial : RenderJobResult::Outcome::Complete;
   return result;

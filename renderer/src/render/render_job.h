@@ -19,9 +19,7 @@ struct RenderJobOptions {
   std::string tile;                  // the band as given ("I/N"), for messages
   int bandIndex = 0, bandCount = 0;  // band I of N equal bands of rows; N = 0: no band
   bool half = false;                 // EXR: half-float channels
-  bool part() const {
-    return !crop.empty() || !tile.empty() || bandCount > 0 || !samples.empty();
-  }
+  bool part() const { return !crop.empty() || !tile.empty() || bandCount > 0 || !samples.empty(); }
 };
 
 struct RenderJobResult {

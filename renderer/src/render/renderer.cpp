@@ -148,7 +148,7 @@ Image Renderer::render(RenderStats* stats) {
   tbb::enumerable_thread_specific<Arena> arenas;
   tbb::enumerable_thread_specific<RayCounts> counts;
   accel_->setRecording(recording_);  // the integrator's rays only (relief bench)
-  struct StopRecording {  // also when the render throws
+  struct StopRecording {             // also when the render throws
     EmbreeAccel& accel;
     ~StopRecording() { accel.setRecording(nullptr); }
   } stopRecording{*accel_};

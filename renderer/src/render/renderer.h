@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "accel/embree_accel.h"
+#include "geometry/scene_geometry.h"
 #include "render/camera.h"
 #include "render/film.h"
 #include "render/integrator.h"
 #include "render/lights.h"
-#include "geometry/scene_geometry.h"
 #include "scene/scene.h"
 
 namespace relief {

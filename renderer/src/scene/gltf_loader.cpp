@@ -26,6 +26,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/json_checks.h"
 
 namespace relief {
@@ -232,12 +233,6 @@ class UriSandbox {
   std::vector<fs::path> roots_, canonicalRoots_;
   std::map<std::string, fs::path> resolved_;  // decoded URI → file
 };
-
-uint64_t fnv1a(const std::string& text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  return h;
-}
 
 int componentSize(int componentType) {
   switch (componentType) {
@@ -817,7 +812,8 @@ class GltfImporter {
     const auto size = fs::file_size(path_, ec);
     const auto mtime = fs::last_write_time(path_, ec).time_since_epoch().count();
     const uint64_t hash =
-        fnv1a(source.string() + "|" + std::to_string(size) + "|" + std::to_string(int64_t(mtime)));
+        fnv1a64(source.string() + "|" + std::to_string(size) + "|" + std::to_string(int64_t(mtime)),
+                kStoredHashBasis);
     char hex[17];
     std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
     fs::path base = fs::temp_directory_path(ec);

@@ -17,6 +17,7 @@
 #include <mutex>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/stop.h"
 #include "image/dilate.h"
 #include "scene/surface.h"
@@ -88,9 +89,7 @@ bool inside(const TexelTriangle& t, const glm::vec2& p, float* b1, float* b2) {
 }
 
 std::string fmt(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+  return exactNumber(v);
 }
 
 template <class T>

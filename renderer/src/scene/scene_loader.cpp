@@ -6,13 +6,14 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json_checks.h"
-#include "scene/relief_methods.h"
-#include "scene_files.h"  // generated: scenes/default.json
 #include "scene/gltf_loader.h"
 #include "scene/procedural.h"
+#include "scene/relief_methods.h"
 #include "scene/scene.h"
 #include "scene/tangents.h"
+#include "scene_files.h"  // generated: scenes/default.json
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -70,9 +71,13 @@ size_t Scene::triangleCount() const {
   return n;
 }
 
-std::string defaultScenePath() { return kDefaultSceneName; }
+std::string defaultScenePath() {
+  return kDefaultSceneName;
+}
 
-std::string defaultSceneJson() { return std::string(embedded::scene_files("default.json")); }
+std::string defaultSceneJson() {
+  return std::string(embedded::scene_files("default.json"));
+}
 
 namespace {
 
@@ -80,9 +85,7 @@ constexpr int64_t kMaxSide = 16384, kMaxSpp = 1 << 20, kMaxDepth = 1024;
 constexpr float kMinFilterRadius = 0.5f, kMaxFilterRadius = 16.0f;  // pixels
 
 std::string formatFloat(float v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", double(v));
-  return buf;
+  return formatString("%g", double(v));
 }
 
 // The keys each object of the format may hold (scenes/README.md); anything else is warned

@@ -206,7 +206,8 @@ std::vector<MikkFace> mikkFaces(const MikkMesh& m) {
     }
     const uint32_t* tri = &m.mesh.indices[3 * f];
     const dvec3 p0(m.mesh.positions[tri[0]]);
-    const dvec3 d1 = dvec3(m.mesh.positions[tri[1]]) - p0, d2 = dvec3(m.mesh.positions[tri[2]]) - p0;
+    const dvec3 d1 = dvec3(m.mesh.positions[tri[1]]) - p0,
+                d2 = dvec3(m.mesh.positions[tri[2]]) - p0;
     const dvec2 uv0(m.mesh.uvs[tri[0]]);
     const dvec2 t21 = dvec2(m.mesh.uvs[tri[1]]) - uv0, t31 = dvec2(m.mesh.uvs[tri[2]]) - uv0;
     const double det = t21.x * t31.y - t21.y * t31.x;  // in (u, v); the flipped one is -det
@@ -281,7 +282,8 @@ MikkGroups mikkGroups(const MikkMesh& m, std::vector<MikkFace>& faces,
     for (int i = 0; i < 3; ++i) {
       if (groupOfCorner[3 * f + i] != -1) continue;
       const int64_t groupId = int64_t(groups.size());
-      groups.push_back({m.weldOfCorner(3 * f + i), faces[f].preserving, uint32_t(groupFaces.size())});
+      groups.push_back(
+          {m.weldOfCorner(3 * f + i), faces[f].preserving, uint32_t(groupFaces.size())});
       groupFaces.push_back(uint32_t(f));
       groupOfCorner[3 * f + i] = groupId;
       pending.assign({neighbour[3 * f + i], neighbour[3 * f + (i + 2) % 3]});
@@ -353,8 +355,8 @@ std::vector<glm::vec4> mikkCornerTangents(const MikkMesh& m, const MikkGroups& g
   for (size_t c = 0; c < 3 * m.faceCount(); ++c) {
     int64_t group = g.groupOfCorner[c];
     if (group < 0) group = groupOfWeld[m.weldOfCorner(c)];
-    cornerTangent[c] = group >= 0 ? groupTangent[size_t(group)]
-                                  : fallbackTangent(m.normals[m.mesh.indices[c]]);
+    cornerTangent[c] =
+        group >= 0 ? groupTangent[size_t(group)] : fallbackTangent(m.normals[m.mesh.indices[c]]);
   }
   return cornerTangent;
 }
@@ -413,9 +415,9 @@ void computeTangentsMikk(Mesh& mesh) {
   std::vector<glm::vec4> cornerTangent;
   {
     const MikkMesh m{mesh, normals, weldOfVertex};
-    std::vector<MikkFace> faces = mikkFaces(m);                     // UV derivatives
+    std::vector<MikkFace> faces = mikkFaces(m);                        // UV derivatives
     const std::vector<uint32_t> neighbour = mikkNeighbours(m, faces);  // adjacency
-    const MikkGroups groups = mikkGroups(m, faces, neighbour);      // fans of one orientation
+    const MikkGroups groups = mikkGroups(m, faces, neighbour);         // fans of one orientation
     cornerTangent = mikkCornerTangents(m, groups, mikkGroupTangents(m, faces, groups));
   }
   assignVertexTangents(mesh, normals, cornerTangent);  // splits vertices whose corners differ

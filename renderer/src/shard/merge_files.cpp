@@ -12,8 +12,7 @@ namespace relief {
 
 MergeFilesResult mergePartFiles(const MergeFilesOptions& options) {
   if (lowerExtension(options.output) != ".exr")
-    throw InputError(options.output +
-                     ": relief merge writes .exr (all channels and the metadata)");
+    throw InputError(options.output + ": relief merge writes .exr (all channels and the metadata)");
   refuseOutputOverInput(options.output, options.parts, "-o");
   const OutputLock lock(lockFileBeside(options.output), options.output,
                         OutputLock::IfUncreatable::Proceed);

@@ -336,8 +336,8 @@ std::vector<int> failedShards(const SlurmJob& job, const fs::path& slurmDir) {
 
 // Polls until the merge's exit file appears, or Slurm says the merge ended without running
 // (a shard failed): then it names the failed shards and returns nothing.
-std::optional<int> waitForMerge(const SlurmJob& job, const SlurmOptions& options, const fs::path& slurmDir,
-                 const std::string& mergeId) {
+std::optional<int> waitForMerge(const SlurmJob& job, const SlurmOptions& options,
+                                const fs::path& slurmDir, const std::string& mergeId) {
   const auto start = std::chrono::steady_clock::now();
   std::error_code ec;
   std::string state;

@@ -56,9 +56,8 @@ int submitTiledRender(const RenderJobOptions& render, const TiledRenderOptions& 
     throw InputError("--slurm splits the image itself: no --crop, --samples or --tile");
   const Scene scene = render.scene.load();  // bad input fails here, not on a node
   if (options.tiles > scene.render.height)
-    throw InputError("--tiles " + std::to_string(options.tiles) +
-                     ": more bands than the image's " + std::to_string(scene.render.height) +
-                     " rows");
+    throw InputError("--tiles " + std::to_string(options.tiles) + ": more bands than the image's " +
+                     std::to_string(scene.render.height) + " rows");
   if (lowerExtension(render.output) != ".exr")
     throw InputError(render.output + ": a render merged from tiles is written as .exr");
   SlurmJob job = tiledRenderJob(render, options.tiles);

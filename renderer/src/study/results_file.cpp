@@ -19,6 +19,7 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
+#include "core/format.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -78,9 +79,7 @@ const std::vector<Column> kColumns = {
 };
 
 std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
+  return exactNumber(v);
 }
 
 // Parsers of one cell: false when the text is not a whole value of the type.

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json_checks.h"
 
 namespace fs = std::filesystem;
@@ -18,9 +19,7 @@ namespace {
 
 // %g without a trailing ".0" fuss, safe in file names ("0.5", "2", "1e-05").
 std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+  return formatString("%g", v);
 }
 
 // In expansion order: "scene" first, since it also sets the run's default spp.

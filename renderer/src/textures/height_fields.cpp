@@ -16,6 +16,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/format.h"
 #include "core/json_checks.h"
 #include "textures/textures.h"
 
@@ -32,9 +33,7 @@ bool isWhole(double v) {
 }
 
 std::string fmt(double v, int digits = 6) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
+  return formatString("%.*g", digits, v);
 }
 
 // Base of every host height field: a precise identity for cache keys (describe() rounds).

@@ -10,6 +10,7 @@
 #include <string>
 #include <type_traits>
 
+#include "core/hash.h"
 #include "core/sampler.h"
 #include "core/stop.h"
 
@@ -78,10 +79,7 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
   auto sampler = std::make_shared<MipSampler>(std::move(levels), channels, storage);
   // The stochastic level choice's salt: the file and channels, so that two textures of one
   // size looked up with one footprint choose independently (and the same in every run).
-  uint32_t salt = 2166136261u;
-  for (const char c : path + "|" + std::to_string(firstChannel))
-    salt = (salt ^ uint8_t(c)) * 16777619u;
-  sampler->setSalt(salt);
+  sampler->setSalt(fnv1a32(path + "|" + std::to_string(firstChannel)));
   return sampler;
 }
 

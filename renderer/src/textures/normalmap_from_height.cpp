@@ -154,8 +154,8 @@ OIIO::ImageBuf readHeightImage(const std::string& path) {
   return height;
 }
 
-void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output,
-                                 float a, int bits, bool wrap) {
+void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output, float a,
+                                 int bits, bool wrap) {
   refuseOutputOverInput(output, {heightPath}, "-o");
   const OIIO::ImageBuf height = readHeightImage(heightPath);
   if (!std::isfinite(a)) throw InputError("--scale must be finite");
@@ -176,8 +176,8 @@ OIIO::ImageBuf sampleHeightField(const HeightField& height, int width, int heigh
                     [&](const tbb::blocked_range<int>& rows) {
                       for (int y = rows.begin(); y != rows.end() && !stopRequested(); ++y)
                         for (int x = 0; x < width; ++x)
-                          values[static_cast<size_t>(y) * width + x] = height.eval(
-                              vec2((x + 0.5f) / width, (y + 0.5f) / heightPx), dx, dy);
+                          values[static_cast<size_t>(y) * width + x] =
+                              height.eval(vec2((x + 0.5f) / width, (y + 0.5f) / heightPx), dx, dy);
                     });
   throwIfStopRequested("sampling a height field for a normal map");
   OIIO::ImageBuf out(OIIO::ImageSpec(width, heightPx, 1, OIIO::TypeFloat));

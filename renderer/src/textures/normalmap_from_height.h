@@ -64,8 +64,8 @@ OIIO::ImageBuf readHeightImage(const std::string& path);
 // `relief normalmap`: the normal map of the height image `heightPath` (normalMapFromHeight with
 // strength `a`) written to `output` (writeNormalMap). Refuses an output over the input and a
 // non-finite `a` (InputError).
-void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output,
-                                 float a, int bits, bool wrap);
+void normalMapFileFromHeightFile(const std::string& heightPath, const std::string& output, float a,
+                                 int bits, bool wrap);
 
 // Samples h (scene units) at cell centres of a W×H grid: pixel (x, y), y counting rows from
 // the TOP, holds h(uv = ((x+0.5)/W, (y+0.5)/H)) filtered over one cell — the same layout as a

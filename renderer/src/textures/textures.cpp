@@ -22,6 +22,7 @@
 #include <system_error>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/json_checks.h"
 #include "core/stop.h"
 #include "image/image_io.h"
@@ -124,19 +125,8 @@ std::string reliefCacheDir(const std::string& sub) {
       "relief: no writable cache folder (tried $XDG_CACHE_HOME, ~/.cache, /tmp)");
 }
 
-static uint64_t fnv1a64(const std::string& text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
 std::string hexHash(const std::string& text) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
-  return buf;
+  return hex64(fnv1a64(text, kStoredHashBasis));
 }
 
 std::string fileVersionKey(const std::string& path) {
@@ -150,15 +140,7 @@ std::string fileVersionKey(const std::string& path) {
 }
 
 std::string pixelChecksum(const void* data, size_t bytes) {
-  uint64_t h = 1469598103934665603ull;
-  const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < bytes; ++i) {
-    h ^= p[i];
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return hex64(fnv1a64Bytes(data, bytes, kStoredHashBasis));
 }
 
 namespace {
@@ -292,8 +274,7 @@ std::string linearisedCopyFor(const std::string& path, const OIIO::ImageSpec& sp
   outSpec.attribute(kMetaChecksum, pixelChecksum(stored.data(), stored.size()));
   // Atomic: a concurrent process sees the old or the new file whole.
   writeEncodedImage(out, [&](OIIO::ImageOutput& o, const std::string& name) {
-    return o.open(name, outSpec) && o.write_image(OIIO::TypeDesc::HALF, stored.data()) &&
-           o.close();
+    return o.open(name, outSpec) && o.write_image(OIIO::TypeDesc::HALF, stored.data()) && o.close();
   });
   return out;
 }
