@@ -27,6 +27,8 @@ std::string formatString(const char* format, ...) {
   return out;
 }
 
-std::string exactNumber(double v) { return formatString("%.9g", v); }
+std::string exactNumber(double v) {
+  return formatString("%.9g", v);
+}
 
 }  // namespace relief

@@ -4,6 +4,8 @@
 
 namespace relief {
 
-std::string hex64(uint64_t h) { return formatString("%016llx", static_cast<unsigned long long>(h)); }
+std::string hex64(uint64_t h) {
+  return formatString("%016llx", static_cast<unsigned long long>(h));
+}
 
 }  // namespace relief
