@@ -25,12 +25,18 @@ std::string temporaryNameBeside(const std::string& path) {
       .string();
 }
 
-void writeFileAtomically(const std::string& path, std::string_view bytes) {
+std::string requireOutputFolder(const std::string& path) {
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
     throw InputError(path + ": folder '" + dir.string() + "' does not exist");
+  return dir.string();
+}
+
+void writeFileAtomically(const std::string& path, std::string_view bytes) {
+  const fs::path target(path), dir = requireOutputFolder(path);
+  std::error_code ec;
   const std::string tmp = temporaryNameBeside(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0)

@@ -14,6 +14,10 @@ namespace relief {
 // shared folder never share a name.
 std::string temporaryNameBeside(const std::string& path);
 
+// The folder `path` would be written into ("." for a bare name); throws InputError
+// "PATH: folder 'DIR' does not exist" when it is not a folder.
+std::string requireOutputFolder(const std::string& path);
+
 // Writes `bytes` to `path` as described above. Throws InputError when the folder does not
 // exist or no file can be created in it (a bad output path, exit 2), WriteError when the
 // bytes cannot all be written (disk full, quota, file-size limit, I/O error; exit 1).

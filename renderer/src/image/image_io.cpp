@@ -42,10 +42,8 @@ void writeEncodedImage(
   // No IOProxy: the library writes a temporary file, which must read back whole before it
   // replaces anything (the library may not report a short write).
   const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  requireOutputFolder(path);
   std::error_code ec;
-  if (!fs::is_directory(dir, ec))
-    throw InputError(path + ": folder '" + dir.string() + "' does not exist");
   const std::string tmp = temporaryNameBeside(path);
   auto fail = [&](const std::string& why) {
     fs::remove(tmp, ec);
