@@ -14,8 +14,6 @@ namespace relief {
 TEST(Hash, Fnv1aGivesThePublishedVectors) {
   EXPECT_EQ(fnv1a64(""), 0xcbf29ce484222325ull);
   EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);
-  EXPECT_EQ(fnv1a32(""), 0x811c9dc5u);
-  EXPECT_EQ(fnv1a32("a"), 0xe40c292cu);
   // Chained calls hash the concatenation.
   EXPECT_EQ(fnv1a64("ef", fnv1a64("reli")), fnv1a64("relief"));
 }

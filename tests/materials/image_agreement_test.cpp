@@ -50,5 +50,21 @@ TEST(ReliefImageAgreement, BumpAndNormalMapOfOneHeightRenderAlike) {
   EXPECT_EQ(agree.silhouettePixels, 0);
 }
 
+// The normal map `--relief normal` bakes from the height lands in the user's cache folder; the
+// image must not depend on where that folder is (the stochastic MIP level choice once took its
+// salt from the texture's path, so two users got two images of one scene and seed).
+TEST(ReliefImageAgreement, NormalMappedRenderDoesNotDependOnTheCacheFolder) {
+  TempDir dir("relief-cache-place");
+  SceneOverrides ov;
+  ov.relief = ReliefMethod::Normal;
+  setenv("XDG_CACHE_HOME", (dir.path() / "one").c_str(), 1);
+  const RenderResult first = renderSceneJson(sinesPlaneScene(), dir, ov);
+  setenv("XDG_CACHE_HOME", (dir.path() / "another-place").c_str(), 1);
+  const RenderResult second = renderSceneJson(sinesPlaneScene(), dir, ov);
+  unsetenv("XDG_CACHE_HOME");
+  EXPECT_TRUE(bitIdentical(first.image, second.image))
+      << differingValues(first.image, second.image) << " values differ";
+}
+
 }  // namespace
 }  // namespace relief::test

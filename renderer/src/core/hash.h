@@ -11,8 +11,7 @@ namespace relief {
 inline constexpr uint64_t kFnv1a64Basis = 0xcbf29ce484222325ull;  // FNV's 14695981039346656037
 // The basis relief's cache file names and checksums, regression-case hashes and glTF image
 // names were first written with: one digit short of FNV's (1469598103934665603). Kept for
-// those, so existing caches and stored references stay valid and images identical (a cache
-// path seeds the stochastic MIP level choice); new uses take kFnv1a64Basis.
+// those, so existing caches and stored references stay valid; new uses take kFnv1a64Basis.
 inline constexpr uint64_t kStoredHashBasis = 1469598103934665603ull;
 
 // 64-bit FNV-1a of `size` bytes, continuing from `h` (chain calls to hash several pieces).
@@ -24,13 +23,6 @@ inline uint64_t fnv1a64Bytes(const void* data, size_t size, uint64_t h = kFnv1a6
 }
 inline uint64_t fnv1a64(std::string_view text, uint64_t h = kFnv1a64Basis) {
   return fnv1a64Bytes(text.data(), text.size(), h);
-}
-
-// 32-bit FNV-1a (the stochastic MIP level choice's salt).
-inline uint32_t fnv1a32(std::string_view text) {
-  uint32_t h = 2166136261u;
-  for (unsigned char c : text) h = (h ^ c) * 16777619u;
-  return h;
 }
 
 // The 16 lower-case hex digits of h.

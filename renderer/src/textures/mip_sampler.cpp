@@ -27,6 +27,27 @@ size_t MipSampler::bytes() const {
   return total;
 }
 
+namespace {
+
+// The stochastic level choice's salt, so that two textures of one size looked up with one
+// footprint choose independently: from the texels (a level of at most 64×64, cheap to hash),
+// the size and the channels — not from the path, which for a baked map is in the user's cache
+// folder and would make the image depend on where that folder is.
+uint32_t contentSalt(const std::vector<MipSampler::Level>& levels, int firstChannel) {
+  size_t pick = 0;
+  while (pick + 1 < levels.size() && size_t(levels[pick].width) * levels[pick].height > 64 * 64)
+    ++pick;
+  const MipSampler::Level& level = levels[pick];
+  const int header[3] = {levels[0].width, levels[0].height, firstChannel};
+  uint64_t h = fnv1a64Bytes(header, sizeof header);
+  h = fnv1a64Bytes(level.texels.data(), level.texels.size() * sizeof(float), h);
+  h = fnv1a64Bytes(level.texels16.data(), level.texels16.size() * sizeof(uint16_t), h);
+  h = fnv1a64Bytes(level.texels8.data(), level.texels8.size(), h);
+  return uint32_t(h ^ (h >> 32));
+}
+
+}  // namespace
+
 std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, void* handle,
                                                           void* perThread, const std::string& path,
                                                           int firstChannel, int channels) {
@@ -76,10 +97,9 @@ std::shared_ptr<MipSampler> MipSampler::fromTextureSystem(void* textureSystem, v
     if (spec.width == 1 && spec.height == 1) break;
   }
   if (levels.empty()) return nullptr;
+  const uint32_t salt = contentSalt(levels, firstChannel);
   auto sampler = std::make_shared<MipSampler>(std::move(levels), channels, storage);
-  // The stochastic level choice's salt: the file and channels, so that two textures of one
-  // size looked up with one footprint choose independently (and the same in every run).
-  sampler->setSalt(fnv1a32(path + "|" + std::to_string(firstChannel)));
+  sampler->setSalt(salt);
   return sampler;
 }
 
