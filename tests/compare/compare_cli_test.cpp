@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -253,11 +254,17 @@ TEST_F(CompareCli, MemoryCountsGeometryEmbreeDicingAndTextures) {
   for (const char* method : kMethods) {
     SCOPED_TRACE(method);
     const json& m = methods.at(method);
-    for (const char* key : {"geometry_bytes", "embree_bytes", "dicing_peak_bytes", "texture_bytes"})
+    for (const char* key : {"geometry_bytes", "embree_bytes", "embree_peak_bytes",
+                            "dicing_peak_bytes", "texture_bytes"})
       ASSERT_TRUE(m.contains(key) && m[key].is_number_unsigned()) << key << " in " << m.dump();
-    EXPECT_EQ(m["peak_memory_bytes"].get<size_t>(),
-              m["geometry_bytes"].get<size_t>() + m["embree_bytes"].get<size_t>() +
-                  m["dicing_peak_bytes"].get<size_t>() + m["texture_bytes"].get<size_t>());
+    // The meshes, the larger of Embree's build peak and dicing's tables (freed before the
+    // build), and the textures.
+    EXPECT_GE(m["embree_peak_bytes"].get<size_t>(), m["embree_bytes"].get<size_t>());
+    EXPECT_EQ(
+        m["peak_memory_bytes"].get<size_t>(),
+        m["geometry_bytes"].get<size_t>() +
+            std::max(m["embree_peak_bytes"].get<size_t>(), m["dicing_peak_bytes"].get<size_t>()) +
+            m["texture_bytes"].get<size_t>());
     EXPECT_GT(m["geometry_bytes"].get<size_t>(), 0u);
     EXPECT_GT(m["embree_bytes"].get<size_t>(), 0u);
   }

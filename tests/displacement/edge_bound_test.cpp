@@ -164,14 +164,20 @@ TEST(DicingEdgeBound, RenderStatsCarryTheAchievedEdgeLengths) {
           "dicing_edge_px_max", "dicing_edges_on_screen", "dicing_edges_over_rate"})
       ASSERT_TRUE(s.contains(key) && s[key].is_number()) << key << " in " << s.dump();
     EXPECT_EQ(s["dicing_rate_requested"].get<double>(), 1.0);
-    // Memory per displaced triangle (the one plane is all the scene's triangles): meshes,
-    // BVH and dicing's tables over the triangle count; at least the 12 bytes of indices.
-    ASSERT_TRUE(s.contains("bytes_per_triangle")) << s.dump();
+    // Memory per displaced triangle (the one plane is all the scene's triangles): the meshes
+    // with the larger of dicing's tables and Embree's build peak, over the triangle count;
+    // at least the 12 bytes of indices. Embree's build holds more than its finished BVH (its
+    // temporary arrays), and the peak must count them.
+    ASSERT_TRUE(s.contains("bytes_per_triangle") && s.contains("embree_peak_bytes")) << s.dump();
     const double perTriangle = s["bytes_per_triangle"].get<double>();
+    const double embreePeak = s["embree_peak_bytes"].get<double>();
+    EXPECT_GT(embreePeak, s["embree_bytes"].get<double>());
     EXPECT_NEAR(perTriangle * s["triangles"].get<double>(),
-                s["geometry_bytes"].get<double>() + s["embree_bytes"].get<double>() +
-                    s["dicing_peak_bytes"].get<double>(),
+                s["geometry_bytes"].get<double>() +
+                    std::max(s["dicing_peak_bytes"].get<double>(), embreePeak),
                 1.0);
+    EXPECT_GE(s["peak_memory_bytes"].get<double>(),
+              s["geometry_bytes"].get<double>() + embreePeak + s["texture_bytes"].get<double>());
     EXPECT_GT(perTriangle, 12.0);
     EXPECT_GT(s["dicing_edges_on_screen"].get<double>(), 100);
     EXPECT_LE(s["dicing_edge_px_median"].get<double>(), s["dicing_edge_px_p99"].get<double>());

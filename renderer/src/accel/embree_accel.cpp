@@ -69,10 +69,13 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
   rtcSetDeviceMemoryMonitorFunction(
       device_,
       [](void* user, ssize_t bytes, bool) {
-        static_cast<std::atomic<int64_t>*>(user)->fetch_add(int64_t(bytes));
+        auto* self = static_cast<EmbreeAccel*>(user);
+        const int64_t now = self->bytes_.fetch_add(int64_t(bytes)) + int64_t(bytes);
+        for (int64_t peak = self->peak_.load(); now > peak;)
+          if (self->peak_.compare_exchange_weak(peak, now)) break;
         return true;
       },
-      &bytes_);
+      this);
   const RTCSceneFlags flags = options.robust ? RTC_SCENE_FLAG_ROBUST : RTC_SCENE_FLAG_NONE;
 
   // A stop request cancels a build: the monitor's false makes rtcCommitScene return early,

@@ -68,6 +68,9 @@ class EmbreeAccel {
   double buildSeconds() const { return buildSeconds_; }
   // Bytes Embree holds for this scene (BVH and buffers), from its memory monitor.
   size_t bytes() const { return size_t(std::max<int64_t>(0, bytes_.load())); }
+  // The most Embree held at once, its build's temporary arrays included (they are freed
+  // when the build ends, but the process had to hold them).
+  size_t peakBytes() const { return size_t(std::max<int64_t>(0, peak_.load())); }
   RTCScene handle() const { return scene_; }
 
  private:
@@ -76,7 +79,7 @@ class EmbreeAccel {
   RTCScene scene_ = nullptr;
   std::vector<RTCScene> prototypes_;
   double buildSeconds_ = 0;
-  std::atomic<int64_t> bytes_{0};
+  std::atomic<int64_t> bytes_{0}, peak_{0};
   RayRecording* recording_ = nullptr;
 };
 

@@ -189,7 +189,7 @@ nlohmann::json runJson(const MethodRun& run) {
       {"total_s", run.totalSeconds},
       {"rays_per_s", run.stats.renderSeconds > 0 ? rays / run.stats.renderSeconds : 0.0},
       {"triangles", run.stats.triangles},
-      {"peak_memory_bytes", run.memory.total()},
+      {"peak_memory_bytes", run.memory.peak()},
       {"process_peak_rss_bytes", run.processPeak},
       {"rmse", run.errors.rmse},
       {"relmse", run.errors.relmse},

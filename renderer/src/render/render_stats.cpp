@@ -4,11 +4,10 @@ namespace relief {
 
 nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStats& dicing,
                                    bool dices) {
-  nlohmann::json j = {{"geometry_bytes", memory.geometry},
-                      {"embree_bytes", memory.embree},
-                      {"dicing_peak_bytes", memory.dicingPeak},
-                      {"texture_bytes", memory.textures},
-                      {"peak_memory_bytes", memory.total()}};
+  nlohmann::json j = {
+      {"geometry_bytes", memory.geometry},      {"embree_bytes", memory.embree},
+      {"embree_peak_bytes", memory.embreePeak}, {"dicing_peak_bytes", memory.dicingPeak},
+      {"texture_bytes", memory.textures},       {"peak_memory_bytes", memory.peak()}};
   if (dices) {
     j["dicing_rate_requested"] = dicing.rateRequested;
     j["dicing_edges_on_screen"] = dicing.edgesOnScreen;
@@ -16,11 +15,10 @@ nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStat
     j["dicing_edge_px_p99"] = dicing.edgePxP99;
     j["dicing_edge_px_max"] = dicing.edgePxMax;
     j["dicing_edges_over_rate"] = dicing.edgesOverRate;
-    // Memory per displaced triangle at peak: the meshes, Embree's BVH and dicing's tables
-    // (textures apart), over the triangles dicing made.
+    // Memory per displaced triangle at peak: the meshes with the larger of dicing's tables
+    // and Embree's build (textures apart), over the triangles dicing made.
     if (dicing.trianglesAfter > 0)
-      j["bytes_per_triangle"] = double(memory.geometry + memory.embree + memory.dicingPeak) /
-                                double(dicing.trianglesAfter);
+      j["bytes_per_triangle"] = double(memory.geometryPeak()) / double(dicing.trianglesAfter);
   }
   return j;
 }

@@ -93,6 +93,7 @@ MemoryAccount Renderer::memory() const {
   MemoryAccount m;
   m.geometry = geometry_->meshBytes();
   m.embree = accel_->bytes();
+  m.embreePeak = accel_->peakBytes();
   m.dicingPeak = dicing_.peakBytes;
   m.textures = scene_.resources ? scene_.resources->textureBytes() : 0;
   return m;

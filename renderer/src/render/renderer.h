@@ -1,6 +1,7 @@
 // Renders a scene: builds the geometry, lights and Embree scene once, then renders tiles in
 // parallel with TBB. Deterministic: a pixel's samples depend only on (pixel, index, seed).
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <memory>
 
@@ -36,14 +37,19 @@ struct RenderStats {
 };
 
 // What one render keeps in memory, part by part; peak_memory_bytes in --stats and
-// compare.json is total(). An upper bound of the peak: the dicing tables are freed before
-// Embree builds, so the two never coexist in full.
+// compare.json is peak(). An upper bound of the process's peak over the render's phases:
+// dicing (the meshes as they grow and the dicer's tables), the BVH build (the meshes and
+// Embree at its most, its build's temporary arrays included; the dicing tables are freed
+// before it) and rendering (the meshes, Embree's BVH and the textures).
 struct MemoryAccount {
   size_t geometry = 0;    // vertex and index arrays of the traced meshes (diced ones included)
   size_t embree = 0;      // Embree's BVH and buffers after the build (its memory monitor)
+  size_t embreePeak = 0;  // the most Embree held at once (during the build)
   size_t dicingPeak = 0;  // dicing's temporary tables at their peak; 0 without dicing
   size_t textures = 0;    // image files the render read (SceneResources::textureBytes)
-  size_t total() const { return geometry + embree + dicingPeak + textures; }
+  // The meshes with the larger of dicing's and Embree's peaks: what displacement costs.
+  size_t geometryPeak() const { return geometry + std::max({dicingPeak, embreePeak, embree}); }
+  size_t peak() const { return geometryPeak() + textures; }
 };
 
 class Renderer {

@@ -46,7 +46,7 @@ struct Rendered {
   Image image;
   RenderStats stats;
   double totalSeconds = 0;
-  size_t memoryBytes = 0;  // MemoryAccount::total, as compare.json's peak_memory_bytes
+  size_t memoryBytes = 0;  // MemoryAccount::peak, as compare.json's peak_memory_bytes
   float dicingRate = 0;    // as rendered (the study's, else the scene's)
 };
 
@@ -65,7 +65,7 @@ Rendered renderVariant(const StudyScene& from, const json& sceneJson, const Scen
   {
     Renderer renderer(scene, ro);
     r.image = renderer.render(&r.stats);
-    r.memoryBytes = renderer.memory().total();
+    r.memoryBytes = renderer.memory().peak();
   }
   r.totalSeconds = secondsSince(start);
   return r;
