@@ -178,152 +178,181 @@ void appendNamedFiles(const json& j, const fs::path& baseDir, std::string& bytes
 
 Suite loadSuiteFile(const std::string& path, std::vector<std::string>& including);
 
-void parseInto(Suite& suite, const json& root, const std::string& path,
-               std::vector<std::string>& including) {
-  checkKeys(root, kSuiteKeys, path);
+// The cases of the suite files `root` includes, appended to `suite` in include order.
+void includeSuites(Suite& suite, const json& root, const std::string& path,
+                   std::vector<std::string>& including) {
+  if (!root.contains("include")) return;
   const fs::path dir = fs::path(path).parent_path();
-  if (root.contains("name")) suite.name = stringOf(root, "name", path);
-  if (root.contains("description")) suite.description = stringOf(root, "description", path);
-
-  if (root.contains("include")) {
-    const json& inc = root["include"];
-    if (!inc.is_array()) throw InputError(path + ": \"include\" must be a list of suite files");
-    for (const auto& item : inc) {
-      if (!item.is_string()) throw InputError(path + ": \"include\" entries must be file names");
-      const std::string other = (dir / item.get<std::string>()).lexically_normal().string();
-      Suite sub = loadSuiteFile(other, including);
-      for (auto& c : sub.cases) suite.cases.push_back(std::move(c));
-    }
+  const json& inc = root["include"];
+  if (!inc.is_array()) throw InputError(path + ": \"include\" must be a list of suite files");
+  for (const auto& item : inc) {
+    if (!item.is_string()) throw InputError(path + ": \"include\" entries must be file names");
+    const std::string other = (dir / item.get<std::string>()).lexically_normal().string();
+    Suite sub = loadSuiteFile(other, including);
+    for (auto& c : sub.cases) suite.cases.push_back(std::move(c));
   }
+}
 
-  Settings defaults;
+// What a suite file gives each case it declares, unless the case says otherwise.
+struct SuiteDefaults {
+  fs::path dir;  // the suite file's folder: scene files are relative to it
+  Settings settings;
+  Tolerance tolerance;
+  double perfFactor = 2.0, perfSlack = 0.05;
+  std::map<std::string, json> namedScenes;
+};
+
+SuiteDefaults readSuiteDefaults(const json& root, const std::string& path) {
+  SuiteDefaults d;
+  d.dir = fs::path(path).parent_path();
   if (root.contains("defaults")) {
     checkKeys(root["defaults"], kSettingKeys, path + ": defaults");
-    defaults.read(root["defaults"], path + ": defaults");
+    d.settings.read(root["defaults"], path + ": defaults");
   }
-  Tolerance suiteTolerance;
   if (root.contains("tolerance"))
-    suiteTolerance = parseTolerance(root["tolerance"], suiteTolerance, path + ": tolerance");
-  double suitePerf = 2.0;
-  if (root.contains("perf_factor")) suitePerf = numberIn(root, "perf_factor", 1, 1e6, path);
-  double suiteSlack = 0.05;
-  if (root.contains("perf_slack")) suiteSlack = numberIn(root, "perf_slack", 0, 1e6, path);
-
-  std::map<std::string, json> namedScenes;
+    d.tolerance = parseTolerance(root["tolerance"], d.tolerance, path + ": tolerance");
+  if (root.contains("perf_factor")) d.perfFactor = numberIn(root, "perf_factor", 1, 1e6, path);
+  if (root.contains("perf_slack")) d.perfSlack = numberIn(root, "perf_slack", 0, 1e6, path);
   if (root.contains("scenes")) {
     if (!root["scenes"].is_object())
       throw InputError(path + ": \"scenes\" must be an object of named scenes");
     for (const auto& [name, scene] : root["scenes"].items()) {
       if (!scene.is_object() && !scene.is_string())
         throw InputError(path + ": scenes/" + name + ": expected a scene object or a file name");
-      namedScenes[name] = scene;
+      d.namedScenes[name] = scene;
     }
   }
+  return d;
+}
 
-  if (!root.contains("cases") || !root["cases"].is_array())
-    throw InputError(path + ": \"cases\" must be a list");
+// The case's scene: a named scene of the suite, a JSON scene file, or inline; then its patch.
+void readCaseScene(RegressionCase& rc, const json& c, const std::string& path,
+                   const std::string& where, const SuiteDefaults& d) {
+  if (!c.contains("scene")) throw InputError(where + ": a case needs a \"scene\"");
+  json sceneSpec = c["scene"];
+  std::string inlineLabel = path + "#cases/" + rc.name;
+  if (sceneSpec.is_string() && d.namedScenes.count(sceneSpec.get<std::string>())) {
+    inlineLabel = path + "#scenes/" + sceneSpec.get<std::string>();
+    sceneSpec = d.namedScenes.at(sceneSpec.get<std::string>());
+  }
+  if (sceneSpec.is_string()) {
+    const fs::path file = (d.dir / sceneSpec.get<std::string>()).lexically_normal();
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw InputError(where + ": scene " + file.string() +
+                       ": no such file (and no scene of that name in \"scenes\")");
+    if (file.extension() != ".json")
+      throw InputError(where + ": scene " + file.string() +
+                       ": suites take JSON scenes (wrap a glTF file in an inline scene)");
+    rc.scene = readSceneJson(file.string());
+    rc.sceneLabel = file.string();
+    rc.sceneBaseDir = file.parent_path().string();
+  } else if (sceneSpec.is_object()) {
+    rc.scene = sceneSpec;
+    rc.sceneLabel = inlineLabel;
+    rc.sceneBaseDir = d.dir.string();
+  } else {
+    throw InputError(where + ": \"scene\" must be a scene object, a scene file or a name");
+  }
+  if (c.contains("patch")) {
+    if (!c["patch"].is_object()) throw InputError(where + ": \"patch\" must be an object");
+    rc.scene.merge_patch(c["patch"]);
+  }
+  if (!rc.scene.is_object()) throw InputError(where + ": the scene is not a JSON object");
+}
+
+// The settings of the scene's "render" block, over relief's own.
+Settings sceneSettings(const json& scene, const std::string& where) {
+  Settings fromScene;
+  const RenderSettings builtin;
+  const json render = scene.value("render", json::object());
+  try {
+    fromScene.width = render.value("width", builtin.width);
+    fromScene.height = render.value("height", builtin.height);
+    fromScene.spp = render.value("spp", builtin.spp);
+    fromScene.maxDepth = render.value("max_depth", builtin.maxDepth);
+    fromScene.integrator = render.value("integrator", builtin.integrator);
+    fromScene.relief = render.value("relief", std::string(reliefMethodName(builtin.relief)));
+    fromScene.seed = render.value("seed", builtin.seed);
+  } catch (const json::exception& e) {
+    throw InputError(where + ": the scene's \"render\" settings: " + e.what());
+  }
+  fromScene.replicas = 16;
+  return fromScene;
+}
+
+// Settings: the case's, over the suite's defaults, over the scene's "render", over relief's.
+void readCaseSettings(RegressionCase& rc, const json& c, const std::string& where,
+                      const SuiteDefaults& d) {
+  Settings s;
+  s.read(c, where);
+  s.over(d.settings);
+  s.over(sceneSettings(rc.scene, where));
+  if (*s.spp < 2)
+    throw InputError(where + ": spp must be at least 2 (a variance needs two samples)");
+  rc.width = *s.width;
+  rc.height = *s.height;
+  rc.spp = *s.spp;
+  rc.maxDepth = *s.maxDepth;
+  rc.seed = *s.seed;
+  rc.integrator = *s.integrator;
+  rc.relief = *s.relief;
+  rc.replicas = *s.replicas;
+  rc.overrides.width = rc.width;
+  rc.overrides.height = rc.height;
+  rc.overrides.spp = rc.spp;
+  rc.overrides.maxDepth = rc.maxDepth;
+  rc.overrides.integrator = rc.integrator;
+  rc.overrides.relief = parseReliefMethod(rc.relief);
+  rc.overrides.seed = rc.seed;
+  if (s.dicingRate) rc.overrides.dicingRate = *s.dicingRate;
+}
+
+// Case `index` of the suite file `path`; `suite` holds the cases before it (names are unique).
+RegressionCase parseCase(const json& c, int index, const std::string& path, const SuiteDefaults& d,
+                         const Suite& suite) {
+  std::string where = path + ": cases[" + std::to_string(index) + "]";
   std::set<std::string> caseKeys = kSettingKeys;
   caseKeys.insert(kCaseOnlyKeys.begin(), kCaseOnlyKeys.end());
+  checkKeys(c, caseKeys, where);
+  if (!c.contains("name")) throw InputError(where + ": a case needs a \"name\"");
+  RegressionCase rc;
+  rc.name = stringOf(c, "name", where);
+  where = path + ": case '" + rc.name + "'";
+  if (!validCaseName(rc.name))
+    throw InputError(where + ": names use letters, digits, '-', '_' and '.' (they name files)");
+  for (const auto& other : suite.cases)
+    if (other.name == rc.name)
+      throw InputError(where + ": the name is used twice (also in " + other.suiteFile + ")");
+  rc.suiteFile = path;
+  if (c.contains("description")) rc.description = stringOf(c, "description", where);
+  readCaseScene(rc, c, path, where, d);
+  readCaseSettings(rc, c, where, d);
+  rc.tolerance = d.tolerance;
+  if (c.contains("tolerance"))
+    rc.tolerance = parseTolerance(c["tolerance"], d.tolerance, where + ": tolerance");
+  rc.perfFactor =
+      c.contains("perf_factor") ? numberIn(c, "perf_factor", 1, 1e6, where) : d.perfFactor;
+  rc.perfSlack = c.contains("perf_slack") ? numberIn(c, "perf_slack", 0, 1e6, where) : d.perfSlack;
+  // The hash a reference records: the scene, the settings and the files the scene names.
+  std::string bytes = rc.scene.dump() + "\n" + rc.settings().dump();
+  appendNamedFiles(rc.scene, rc.sceneBaseDir, bytes);
+  rc.hash = hashHex(bytes);
+  return rc;
+}
+
+void parseInto(Suite& suite, const json& root, const std::string& path,
+               std::vector<std::string>& including) {
+  checkKeys(root, kSuiteKeys, path);
+  if (root.contains("name")) suite.name = stringOf(root, "name", path);
+  if (root.contains("description")) suite.description = stringOf(root, "description", path);
+  includeSuites(suite, root, path, including);
+  const SuiteDefaults defaults = readSuiteDefaults(root, path);
+  if (!root.contains("cases") || !root["cases"].is_array())
+    throw InputError(path + ": \"cases\" must be a list");
   int index = 0;
-  for (const auto& c : root["cases"]) {
-    std::string where = path + ": cases[" + std::to_string(index++) + "]";
-    checkKeys(c, caseKeys, where);
-    if (!c.contains("name")) throw InputError(where + ": a case needs a \"name\"");
-    RegressionCase rc;
-    rc.name = stringOf(c, "name", where);
-    where = path + ": case '" + rc.name + "'";
-    if (!validCaseName(rc.name))
-      throw InputError(where + ": names use letters, digits, '-', '_' and '.' (they name files)");
-    for (const auto& other : suite.cases)
-      if (other.name == rc.name)
-        throw InputError(where + ": the name is used twice (also in " + other.suiteFile + ")");
-    rc.suiteFile = path;
-    if (c.contains("description")) rc.description = stringOf(c, "description", where);
-
-    // The scene.
-    if (!c.contains("scene")) throw InputError(where + ": a case needs a \"scene\"");
-    json sceneSpec = c["scene"];
-    std::string inlineLabel = path + "#cases/" + rc.name;
-    if (sceneSpec.is_string() && namedScenes.count(sceneSpec.get<std::string>())) {
-      inlineLabel = path + "#scenes/" + sceneSpec.get<std::string>();
-      sceneSpec = namedScenes[sceneSpec.get<std::string>()];
-    }
-    if (sceneSpec.is_string()) {
-      const fs::path file = (dir / sceneSpec.get<std::string>()).lexically_normal();
-      std::error_code ec;
-      if (!fs::is_regular_file(file, ec))
-        throw InputError(where + ": scene " + file.string() +
-                         ": no such file (and no scene of that name in \"scenes\")");
-      if (file.extension() != ".json")
-        throw InputError(where + ": scene " + file.string() +
-                         ": suites take JSON scenes (wrap a glTF file in an inline scene)");
-      rc.scene = readSceneJson(file.string());
-      rc.sceneLabel = file.string();
-      rc.sceneBaseDir = file.parent_path().string();
-    } else if (sceneSpec.is_object()) {
-      rc.scene = sceneSpec;
-      rc.sceneLabel = inlineLabel;
-      rc.sceneBaseDir = dir.string();
-    } else {
-      throw InputError(where + ": \"scene\" must be a scene object, a scene file or a name");
-    }
-    if (c.contains("patch")) {
-      if (!c["patch"].is_object()) throw InputError(where + ": \"patch\" must be an object");
-      rc.scene.merge_patch(c["patch"]);
-    }
-    if (!rc.scene.is_object()) throw InputError(where + ": the scene is not a JSON object");
-
-    // Settings: the case's, over the suite's defaults, over the scene's "render", over relief's.
-    Settings s;
-    s.read(c, where);
-    s.over(defaults);
-    Settings fromScene;
-    const RenderSettings builtin;
-    const json render = rc.scene.value("render", json::object());
-    try {
-      fromScene.width = render.value("width", builtin.width);
-      fromScene.height = render.value("height", builtin.height);
-      fromScene.spp = render.value("spp", builtin.spp);
-      fromScene.maxDepth = render.value("max_depth", builtin.maxDepth);
-      fromScene.integrator = render.value("integrator", builtin.integrator);
-      fromScene.relief = render.value("relief", std::string(reliefMethodName(builtin.relief)));
-      fromScene.seed = render.value("seed", builtin.seed);
-    } catch (const json::exception& e) {
-      throw InputError(where + ": the scene's \"render\" settings: " + e.what());
-    }
-    fromScene.replicas = 16;
-    s.over(fromScene);
-    if (*s.spp < 2)
-      throw InputError(where + ": spp must be at least 2 (a variance needs two samples)");
-    rc.width = *s.width;
-    rc.height = *s.height;
-    rc.spp = *s.spp;
-    rc.maxDepth = *s.maxDepth;
-    rc.seed = *s.seed;
-    rc.integrator = *s.integrator;
-    rc.relief = *s.relief;
-    rc.replicas = *s.replicas;
-    rc.overrides.width = rc.width;
-    rc.overrides.height = rc.height;
-    rc.overrides.spp = rc.spp;
-    rc.overrides.maxDepth = rc.maxDepth;
-    rc.overrides.integrator = rc.integrator;
-    rc.overrides.relief = parseReliefMethod(rc.relief);
-    rc.overrides.seed = rc.seed;
-    if (s.dicingRate) rc.overrides.dicingRate = *s.dicingRate;
-
-    rc.tolerance = suiteTolerance;
-    if (c.contains("tolerance"))
-      rc.tolerance = parseTolerance(c["tolerance"], suiteTolerance, where + ": tolerance");
-    rc.perfFactor =
-        c.contains("perf_factor") ? numberIn(c, "perf_factor", 1, 1e6, where) : suitePerf;
-    rc.perfSlack = c.contains("perf_slack") ? numberIn(c, "perf_slack", 0, 1e6, where) : suiteSlack;
-
-    std::string bytes = rc.scene.dump() + "\n" + rc.settings().dump();
-    appendNamedFiles(rc.scene, rc.sceneBaseDir, bytes);
-    rc.hash = hashHex(bytes);
-    suite.cases.push_back(std::move(rc));
-  }
+  for (const auto& c : root["cases"])
+    suite.cases.push_back(parseCase(c, index++, path, defaults, suite));
 }
 
 Suite loadSuiteFile(const std::string& path, std::vector<std::string>& including) {
