@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -81,30 +82,23 @@ void appendSurfaceChannels(const Image& from, Image* to) {
   to->channels.insert(to->channels.end(), kSurfaceChannels.begin(), kSurfaceChannels.end());
 }
 
-ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& options,
-                             const std::function<void(int)>& onReplica) {
-  std::unique_lock<std::mutex> lock(gSetupMutex);
-  auto start = std::chrono::steady_clock::now();
-  Scene scene = c.load(kReferenceSeedBase);
-  const double loadSeconds = secondsSince(start);
-  start = std::chrono::steady_clock::now();
-  Renderer renderer(scene, options);
-  const double buildSeconds = secondsSince(start);
-  lock.unlock();
+namespace {
 
-  const int w = c.width, h = c.height, K = c.replicas;
-  const size_t count = size_t(w) * h * 4;
-  std::vector<double> mean(count, 0.0), m2(count, 0.0);
-  std::vector<double> renderTimes;
-  std::vector<std::vector<float>> filmVariances;  // per replica, R G B interleaved
-  Image surfaces;
-  for (int k = 0; k < K; ++k) {
-    // Only the seed changes between replicas; the Renderer reads it at render time, so one
-    // set-up serves all of them (tests/regress checks a replica against a fresh render).
-    scene.render.seed = kReferenceSeedBase + uint32_t(k);
-    RenderStats stats;
-    const Image image = renderer.render(&stats);
-    renderTimes.push_back(stats.renderSeconds);
+// The running mean and spread of the replicas, per pixel and channel (Welford), and what a
+// reference keeps of each replica besides.
+struct ReplicaStats {
+  int w = 0, h = 0;
+  std::vector<double> mean, m2;                   // R G B A interleaved
+  std::vector<double> renderTimes;                // per replica
+  std::vector<std::vector<float>> filmVariances;  // per replica, R G B interleaved, as halves
+  Image surfaces;  // the first replica (its centre-ray surface channels do not depend on the seed)
+
+  ReplicaStats(int width, int height)
+      : w(width), h(height), mean(size_t(w) * h * 4, 0.0), m2(size_t(w) * h * 4, 0.0) {}
+
+  // Replica k (0, 1, ... in order).
+  void add(const Image& image, int k, double renderSeconds) {
+    renderTimes.push_back(renderSeconds);
     int idx[4], vidx[3];
     for (int i = 0; i < 4; ++i) idx[i] = image.channelIndex(kMeanChannels[size_t(i)]);
     for (int i = 0; i < 3; ++i) vidx[i] = image.channelIndex(kVarianceChannels[size_t(i)]);
@@ -123,46 +117,84 @@ ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& optio
           mean[j] += delta / (k + 1);
           m2[j] += delta * (v - mean[j]);
         }
-    // The centre-ray surface channels do not depend on the seed: keep the first replica's.
     if (k == 0) surfaces = image;
+  }
+};
+
+// The stored images of K replicas: their mean, with the first replica's surface channels, and
+// the variance of that mean; both rounded to half floats. Returns the image mean per channel.
+std::array<double, 4> storeReplicaImages(const ReplicaStats& stats, int K, Reference& data) {
+  const size_t count = stats.mean.size();
+  for (Image* img : {&data.mean, &data.variance}) {
+    img->width = stats.w;
+    img->height = stats.h;
+    img->pixels.assign(count, 0.0f);
+  }
+  data.mean.channels = kMeanChannels;
+  data.variance.channels = kVarianceChannels;
+  std::array<double, 4> channelMean = {0, 0, 0, 0};
+  for (size_t j = 0; j < count; ++j) {
+    data.mean.pixels[j] = float(stats.mean[j]);
+    // Variance of the mean of K replicas: the between-replica sample variance / K.
+    data.variance.pixels[j] = float(stats.m2[j] / (K - 1) / K);
+    channelMean[j % 4] += stats.mean[j];
+  }
+  // As stored: the comparison must see the reference exactly as a later run reads it.
+  roundToHalf(data.mean, kMeanChannels);
+  appendSurfaceChannels(stats.surfaces, &data.mean);
+  roundToHalf(data.variance, kVarianceChannels);
+  for (double& m : channelMean) m /= double(stats.w) * stats.h;
+  return channelMean;
+}
+
+// The noise figure: each replica's film / replica variance ratio, computed as a later render's
+// will be (regress/statistics.h), sorted; their median is what a render of unchanged noise
+// shows.
+std::vector<double> replicaNoiseRatios(const ReplicaStats& stats, const Image& variance, int K) {
+  std::vector<double> ratios;
+  for (const auto& film : stats.filmVariances)
+    ratios.push_back(filmToReplicaVarianceRatio(film, variance, K));
+  std::sort(ratios.begin(), ratios.end());
+  return ratios;
+}
+
+}  // namespace
+
+ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& options,
+                             const std::function<void(int)>& onReplica) {
+  std::unique_lock<std::mutex> lock(gSetupMutex);
+  auto start = std::chrono::steady_clock::now();
+  Scene scene = c.load(kReferenceSeedBase);
+  const double loadSeconds = secondsSince(start);
+  start = std::chrono::steady_clock::now();
+  Renderer renderer(scene, options);
+  const double buildSeconds = secondsSince(start);
+  lock.unlock();
+
+  const int K = c.replicas;
+  ReplicaStats stats(c.width, c.height);
+  for (int k = 0; k < K; ++k) {
+    // Only the seed changes between replicas; the Renderer reads it at render time, so one
+    // set-up serves all of them (tests/regress checks a replica against a fresh render).
+    scene.render.seed = kReferenceSeedBase + uint32_t(k);
+    RenderStats renderStats;
+    const Image image = renderer.render(&renderStats);
+    stats.add(image, k, renderStats.renderSeconds);
     if (onReplica) onReplica(k);
   }
 
   ReferenceSet out;
   out.data.replicas = K;
   out.data.spp = c.spp;
-  for (Image* img : {&out.data.mean, &out.data.variance}) {
-    img->width = w;
-    img->height = h;
-    img->pixels.assign(count, 0.0f);
-  }
-  out.data.mean.channels = kMeanChannels;
-  out.data.variance.channels = kVarianceChannels;
-  double channelMean[4] = {0, 0, 0, 0};
-  for (size_t j = 0; j < count; ++j) {
-    out.data.mean.pixels[j] = float(mean[j]);
-    // Variance of the mean of K replicas: the between-replica sample variance / K.
-    out.data.variance.pixels[j] = float(m2[j] / (K - 1) / K);
-    channelMean[j % 4] += mean[j];
-  }
-  // As stored: the comparison must see the reference exactly as a later run reads it.
-  roundToHalf(out.data.mean, kMeanChannels);
-  appendSurfaceChannels(surfaces, &out.data.mean);
-  roundToHalf(out.data.variance, kVarianceChannels);
-
-  // The noise figure: each replica's film / replica variance ratio, computed as a later render's
-  // will be (regress/statistics.h); their median is what a render of unchanged noise shows.
-  std::vector<double> ratios;
-  for (const auto& film : filmVariances)
-    ratios.push_back(filmToReplicaVarianceRatio(film, out.data.variance, K));
-  std::sort(ratios.begin(), ratios.end());
+  const std::array<double, 4> channelMean = storeReplicaImages(stats, K, out.data);
+  const std::vector<double> ratios = replicaNoiseRatios(stats, out.data.variance, K);
   out.data.filmToReplicaVariance = ratios[ratios.size() / 2];
 
-  std::vector<double> sorted = renderTimes;
+  std::vector<double> sorted = stats.renderTimes;
   std::sort(sorted.begin(), sorted.end());
   const double medianRender = sorted[sorted.size() / 2];
   json meanJson = json::array();
-  for (double m : channelMean) meanJson.push_back(m / (double(w) * h));
+  for (double m : channelMean) meanJson.push_back(m);
   out.info = {
       {"case", c.name},
       {"relief_version", RELIEF_VERSION},
@@ -175,7 +207,7 @@ ReferenceSet renderReference(const RegressionCase& c, const RenderOptions& optio
       {"load_s", loadSeconds},
       {"build_s", buildSeconds},
       {"render_s", medianRender},
-      {"first_render_s", renderTimes.front()},
+      {"first_render_s", stats.renderTimes.front()},
       {"timed_s", buildSeconds + medianRender},
       {"threads", options.threads > 0 ? options.threads : int(std::thread::hardware_concurrency())},
       {"created", utcNow()},
