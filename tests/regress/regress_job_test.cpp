@@ -27,17 +27,6 @@ void writeFileBytes(const fs::path& file, const std::string& bytes) {
   std::ofstream(file, std::ios::binary | std::ios::trunc) << bytes;
 }
 
-// The InputError message `f` throws, or "" when it throws none.
-template <typename F>
-std::string inputErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST(RegressJob, ALocalRunNamesItsCommandsAndTheDefaultReferences) {
   RegressJobOptions options;
   options.suite = "suites/nightly.json";
@@ -222,7 +211,8 @@ TEST_F(RegressShards, OnlyMissingUnreadableOrStaleShardsRunAgain) {
 }
 
 TEST_F(RegressShards, TheMergeReportsEveryShardsVerdictsAsOneRun) {
-  EXPECT_NE(inputErrorOf([&] { mergeRegressShards(outDir()); }), "") << "no shards yet";
+  EXPECT_NE(inputErrorOf([&] { mergeRegressShards(outDir()); }), "(no InputError)")
+      << "no shards yet";
   ASSERT_EQ(runRegressJob(options("0/2")), 0);
   ASSERT_EQ(runRegressJob(options("1/2")), 0);
   EXPECT_EQ(mergeRegressShards(outDir()), 0);

@@ -20,6 +20,8 @@
 #include <sstream>
 #include <thread>
 
+#include "core/error.h"
+
 namespace relief::test {
 
 namespace fs = std::filesystem;
@@ -65,6 +67,15 @@ std::string readFileBytes(const fs::path& file) {
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
+}
+
+std::string inputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
 }
 
 std::string writeSceneFile(const fs::path& file, const nlohmann::json& scene) {

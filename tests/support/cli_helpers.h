@@ -6,6 +6,7 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <functional>
 #include <glm/glm.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -43,6 +44,8 @@ class TempDir {
 void writeTextFile(const std::filesystem::path& file, const std::string& text);
 // The whole file as bytes; empty when it cannot be read (use exists() to tell apart).
 std::string readFileBytes(const std::filesystem::path& file);
+// The message of the InputError `f` throws; "(no InputError)" when it throws none.
+std::string inputErrorOf(const std::function<void()>& f);
 // Writes `scene` as pretty-printed JSON to `file` and returns file.string().
 std::string writeSceneFile(const std::filesystem::path& file, const nlohmann::json& scene);
 // RELIEF_SOURCE_DIR + "/" + relative, e.g. sourcePath("scenes/default.json").
