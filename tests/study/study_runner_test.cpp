@@ -2,7 +2,8 @@
 // every run becomes one row with its settings and figures, each scene variant's reference is
 // written; a second run keeps the rows and renders nothing; a folder holding another study's
 // results is refused before anything renders; a stop request ends the study without a row;
-// two shards write only their own runs and merge into the rows of one run, in plan order.
+// two shards write only their own runs and merge into the rows of one run, in plan order, also
+// through study/study_job (`--shard I/N`, then `--merge DIR`).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "core/stop.h"
 #include "study/results_file.h"
 #include "study/runner.h"
+#include "study/study_job.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {
@@ -166,6 +168,40 @@ TEST_F(StudyRunner, ShardsWriteTheirOwnRunsAndMergeInPlanOrder) {
   EXPECT_EQ(json::parse(readFileBytes(out / "results.json")).at("runs").size(), 4u);
   // A shard's file missing: a run is in no shard's results.
   EXPECT_THROW(mergeStudyShards(p, out.string(), {parts[0]}), InputError);
+}
+
+TEST_F(StudyRunner, StudyJobShardsMergeIntoTheRowsOfOneRunInPlanOrder) {
+  const StudyPlan p = plan(kAxes);
+  ASSERT_EQ(p.runs.size(), 4u);
+  const fs::path out = dir_ / "sharded";
+  auto shard = [&](const std::string& which) {
+    StudyJobOptions o;
+    o.study = (dir_ / "tiny.json").string();
+    o.outDir = out.string();
+    o.quiet = true;
+    o.noCharts = true;
+    o.shard = which;
+    return runStudyJob(o);
+  };
+  ASSERT_EQ(shard("1/2"), 0);
+  EXPECT_TRUE(fs::exists(out / "shards" / "done-1-of-2"));
+  EXPECT_FALSE(fs::exists(out / "results.csv")) << "a shard writes only its own rows";
+  EXPECT_NE(inputErrorOf([&] {
+              mergeStudyFolder(out.string(), true, true);
+            }).find("shards not finished: 0 of 2"),
+            std::string::npos);
+  ASSERT_EQ(shard("0/2"), 0);
+  StudyJobOptions merge;
+  merge.merge = out.string();
+  merge.quiet = true;
+  merge.noCharts = true;
+  EXPECT_EQ(runStudyJob(merge), 0);
+  EXPECT_EQ(json::parse(readFileBytes(out / "results.json")).at("runs").size(), 4u);
+  const CsvTable csv = readCsv(out / "results.csv");
+  ASSERT_TRUE(csv.wellFormed);
+  ASSERT_EQ(csv.rows.size(), 4u);
+  for (size_t k = 0; k < 4; ++k)
+    EXPECT_EQ(csv.rows[k].at("key"), p.runs[k].key(p)) << "row " << k << ": plan order";
 }
 
 }  // namespace
