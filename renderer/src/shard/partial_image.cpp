@@ -192,58 +192,74 @@ MergePlan planMerge(const std::vector<PartInfo>& parts) {
   return plan;
 }
 
-Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(size_t)>& load,
-                 bool allowIncomplete) {
-  const MergePlan plan = planMerge(parts);
-  if (!plan.missing.empty() && !allowIncomplete) {
-    std::string list;
-    for (size_t i = 0; i < plan.missing.size() && i < 8; ++i)
-      list += (i ? "; " : "") + plan.missing[i];
-    if (plan.missing.size() > 8)
-      list += "; and " + std::to_string(plan.missing.size() - 8) + " more";
-    throw InputError("the " + std::to_string(parts.size()) +
-                     " parts do not make the whole render (" +
-                     describeFrame(plan.width, plan.height, plan.spp) + "): missing: " + list +
-                     " (--allow-incomplete writes what there is)");
-  }
-  const int w = plan.width, h = plan.height;
-  const size_t nc = plan.channels.size(), npix = size_t(w) * h;
+namespace {
+
+// Without allowIncomplete, missing pieces are an error that names the first eight of them.
+void requireComplete(const MergePlan& plan, size_t partCount) {
+  if (plan.missing.empty()) return;
+  std::string list;
+  for (size_t i = 0; i < plan.missing.size() && i < 8; ++i)
+    list += (i ? "; " : "") + plan.missing[i];
+  if (plan.missing.size() > 8) list += "; and " + std::to_string(plan.missing.size() - 8) + " more";
+  throw InputError("the " + std::to_string(partCount) + " parts do not make the whole render (" +
+                   describeFrame(plan.width, plan.height, plan.spp) + "): missing: " + list +
+                   " (--allow-incomplete writes what there is)");
+}
+
+// The merged frame, all zeros, marked relief:partial and relief:missing when pieces are missing.
+Image emptyMergedImage(const MergePlan& plan) {
   Image out;
-  out.width = w;
-  out.height = h;
+  out.width = plan.width;
+  out.height = plan.height;
   out.channels = plan.channels;
   out.metadata = plan.metadata;
-  out.pixels.assign(npix * nc, 0.0f);
+  out.pixels.assign(size_t(plan.width) * plan.height * plan.channels.size(), 0.0f);
   if (!plan.missing.empty()) {
     out.metadata[kMetaPartial] = "1";
     std::string list;
     for (const auto& m : plan.missing) list += (list.empty() ? "" : "; ") + m;
     out.metadata[kMetaMissing] = list;
   }
+  return out;
+}
 
-  // How many parts hold each pixel: one = copy its values, more = combine their samples.
-  std::vector<uint16_t> holders(npix, 0);
+// How many parts hold each pixel: one = copy its values, more = combine their samples.
+std::vector<uint16_t> countHolders(const std::vector<PartInfo>& parts, int w, int h) {
+  std::vector<uint16_t> holders(size_t(w) * h, 0);
   for (const auto& p : parts)
     for (int y = p.crop.y0; y < p.crop.y1; ++y)
       for (int x = p.crop.x0; x < p.crop.x1; ++x) {
         uint16_t& n = holders[size_t(y) * w + x];
         if (n < 0xffff) ++n;
       }
-  const bool anyCombined =
-      std::any_of(holders.begin(), holders.end(), [](uint16_t n) { return n > 1; });
+  return holders;
+}
 
-  // How each channel combines (see the header).
-  enum Kind { kColour, kVariance, kAlpha, kDepth, kNormal, kWeighted, kSame };
+// How each channel combines (see the header).
+enum ChannelKind { kColour, kVariance, kAlpha, kDepth, kNormal, kWeighted, kSame };
+
+struct ChannelRoles {
+  std::vector<ChannelKind> kind;
+  std::vector<int> partner;  // colour ↔ its variance channel
+  int alpha = -1;
+  bool normals = false;  // N.X, N.Y and N.Z are all there
+};
+
+ChannelRoles classifyChannels(const std::vector<std::string>& channels) {
+  const size_t nc = channels.size();
   auto find = [&](const std::string& name) {
-    const auto it = std::find(plan.channels.begin(), plan.channels.end(), name);
-    return it == plan.channels.end() ? -1 : int(it - plan.channels.begin());
+    const auto it = std::find(channels.begin(), channels.end(), name);
+    return it == channels.end() ? -1 : int(it - channels.begin());
   };
-  const int alpha = find("A");
-  const bool normals = find("N.X") >= 0 && find("N.Y") >= 0 && find("N.Z") >= 0;
-  std::vector<Kind> kind(nc, kWeighted);
-  std::vector<int> partner(nc, -1);  // colour ↔ its variance channel
+  ChannelRoles roles;
+  roles.alpha = find("A");
+  roles.normals = find("N.X") >= 0 && find("N.Y") >= 0 && find("N.Z") >= 0;
+  std::vector<ChannelKind>& kind = roles.kind;
+  std::vector<int>& partner = roles.partner;
+  kind.assign(nc, kWeighted);
+  partner.assign(nc, -1);
   for (size_t c = 0; c < nc; ++c) {
-    const std::string& name = plan.channels[c];
+    const std::string& name = channels[c];
     if (name.rfind("variance.", 0) == 0 && find(name.substr(9)) >= 0) {
       kind[c] = kVariance;
       partner[c] = find(name.substr(9));
@@ -252,20 +268,18 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
     }
   }
   for (size_t c = 0; c < nc; ++c) {
-    const std::string& name = plan.channels[c];
+    const std::string& name = channels[c];
     if (kind[c] != kWeighted) continue;
     if (name == "A") kind[c] = kAlpha;
-    if (name == "Z" && alpha >= 0) kind[c] = kDepth;
-    if (normals && (name == "N.X" || name == "N.Y" || name == "N.Z")) kind[c] = kNormal;
+    if (name == "Z" && roles.alpha >= 0) kind[c] = kDepth;
+    if (roles.normals && (name == "N.X" || name == "N.Y" || name == "N.Z")) kind[c] = kNormal;
     if (isSurfaceChannel(name)) kind[c] = kSame;  // one centre ray, the same in every part
   }
+  return roles;
+}
 
-  // In double, per combined pixel: the sample count, then one slot per channel (a colour's
-  // mean and, in its variance's slot, M2; sums for the rest). As much memory as the film.
-  const size_t stride = nc + 1;
-  std::vector<double> acc(anyCombined ? npix * stride : 0, 0.0);
-
-  // Sample order, so the result does not depend on the order the parts are given in.
+// Sample order, so the result does not depend on the order the parts are given in.
+std::vector<size_t> sampleOrder(const std::vector<PartInfo>& parts) {
   std::vector<size_t> order(parts.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
@@ -273,100 +287,141 @@ Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(s
     return std::tie(p.samples.begin, p.crop.y0, p.crop.x0, p.file) <
            std::tie(q.samples.begin, q.crop.y0, q.crop.x0, q.file);
   });
-  for (size_t i : order) {
-    const PartInfo& part = parts[i];
-    const Image img = load(i);
-    if (img.width != part.crop.width() || img.height != part.crop.height() ||
-        img.channels != part.header.channels ||
-        img.pixels.size() != size_t(img.width) * img.height * img.channels.size())
-      throw InputError(part.file + ": changed while merging");
-    std::vector<int> src(nc);
-    for (size_t c = 0; c < nc; ++c) src[c] = img.channelIndex(plan.channels[c]);
-    const int lengthChannel = img.channelIndex(kNormalLengthChannel);
-    const double nb = part.samples.count();
-    const size_t pnc = img.channels.size();
-    for (int y = part.crop.y0; y < part.crop.y1; ++y)
-      for (int x = part.crop.x0; x < part.crop.x1; ++x) {
-        const size_t o = size_t(y) * w + x;
-        const float* in =
-            &img.pixels[(size_t(y - part.crop.y0) * img.width + (x - part.crop.x0)) * pnc];
-        if (holders[o] == 1) {
-          for (size_t c = 0; c < nc; ++c) out.pixels[o * nc + c] = in[src[c]];
-          continue;
-        }
-        if (normals && lengthChannel < 0)
-          throw InputError(part.file + ": no " + std::string(kNormalLengthChannel) +
-                           " channel, which combining its normals with other sample ranges "
-                           "needs (render the part with relief render --samples)");
-        double* a = &acc[o * stride];
-        const double na = a[0];
-        const double coverage = alpha >= 0 ? in[src[alpha]] : 1.0;
-        for (size_t c = 0; c < nc; ++c) {
-          const double v = in[src[c]];
-          switch (kind[c]) {
-            case kColour: {
-              const int var = partner[c];
-              const SampleStats s =
-                  combine({na, a[1 + c], a[1 + var]}, statsFromMeanVariance(nb, v, in[src[var]]));
-              a[1 + c] = s.mean;
-              a[1 + var] = s.m2;
-              break;
-            }
-            case kVariance:
-              break;  // with its colour
-            case kDepth:
-              a[1 + c] += nb * coverage * v;
-              break;
-            case kNormal:
-              a[1 + c] += nb * in[lengthChannel] * v;
-              break;
-            case kAlpha:
-            case kWeighted:
-              a[1 + c] += nb * v;
-              break;
-            case kSame:
-              if (na == 0) a[1 + c] = v;
-              break;
-          }
-        }
-        a[0] = na + nb;
+  return order;
+}
+
+// The pixels loaded must match the header planMerge read.
+void requireUnchanged(const PartInfo& part, const Image& img) {
+  if (img.width != part.crop.width() || img.height != part.crop.height() ||
+      img.channels != part.header.channels ||
+      img.pixels.size() != size_t(img.width) * img.height * img.channels.size())
+    throw InputError(part.file + ": changed while merging");
+}
+
+// One part's samples of one combined pixel into its slots `a` (count first, then a slot per
+// channel): `in` is the part's pixel, src[c] the part's index of merged channel c.
+void accumulateSamples(const ChannelRoles& roles, const float* in, const std::vector<int>& src,
+                       int lengthChannel, double nb, double* a) {
+  const double na = a[0];
+  const double coverage = roles.alpha >= 0 ? in[src[roles.alpha]] : 1.0;
+  for (size_t c = 0; c < src.size(); ++c) {
+    const double v = in[src[c]];
+    switch (roles.kind[c]) {
+      case kColour: {
+        const int var = roles.partner[c];
+        const SampleStats s =
+            combine({na, a[1 + c], a[1 + var]}, statsFromMeanVariance(nb, v, in[src[var]]));
+        a[1 + c] = s.mean;
+        a[1 + var] = s.m2;
+        break;
       }
+      case kVariance:
+        break;  // with its colour
+      case kDepth:
+        a[1 + c] += nb * coverage * v;
+        break;
+      case kNormal:
+        a[1 + c] += nb * in[lengthChannel] * v;
+        break;
+      case kAlpha:
+      case kWeighted:
+        a[1 + c] += nb * v;
+        break;
+      case kSame:
+        if (na == 0) a[1 + c] = v;
+        break;
+    }
+  }
+  a[0] = na + nb;
+}
+
+// One part into the merged image: pixels only it holds are copied, the others accumulated in
+// `acc` (stride slots a pixel).
+void addPart(const PartInfo& part, const Image& img, const ChannelRoles& roles,
+             const std::vector<uint16_t>& holders, size_t stride, std::vector<double>* acc,
+             Image* out) {
+  const size_t nc = out->channels.size();
+  const int w = out->width;
+  std::vector<int> src(nc);
+  for (size_t c = 0; c < nc; ++c) src[c] = img.channelIndex(out->channels[c]);
+  const int lengthChannel = img.channelIndex(kNormalLengthChannel);
+  const double nb = part.samples.count();
+  const size_t pnc = img.channels.size();
+  for (int y = part.crop.y0; y < part.crop.y1; ++y)
+    for (int x = part.crop.x0; x < part.crop.x1; ++x) {
+      const size_t o = size_t(y) * w + x;
+      const float* in =
+          &img.pixels[(size_t(y - part.crop.y0) * img.width + (x - part.crop.x0)) * pnc];
+      if (holders[o] == 1) {
+        for (size_t c = 0; c < nc; ++c) out->pixels[o * nc + c] = in[src[c]];
+        continue;
+      }
+      if (roles.normals && lengthChannel < 0)
+        throw InputError(part.file + ": no " + std::string(kNormalLengthChannel) +
+                         " channel, which combining its normals with other sample ranges "
+                         "needs (render the part with relief render --samples)");
+      accumulateSamples(roles, in, src, lengthChannel, nb, &(*acc)[o * stride]);
+    }
+}
+
+// A combined pixel's final values from its accumulated slots `a`.
+void resolveCombinedPixel(const ChannelRoles& roles, const double* a, size_t nc, float* px) {
+  const double n = a[0], inv = 1.0 / n;
+  double nl = 0;
+  for (size_t c = 0; c < nc; ++c)
+    if (roles.kind[c] == kNormal) nl += a[1 + c] * a[1 + c];
+  nl = nl > 0 ? 1.0 / std::sqrt(nl) : 0.0;
+  for (size_t c = 0; c < nc; ++c) {
+    switch (roles.kind[c]) {
+      case kColour:
+        px[c] = float(a[1 + c]);
+        break;
+      case kVariance:
+        px[c] = float(varianceOfMean({n, 0, a[1 + c]}));
+        break;
+      case kDepth:
+        px[c] = a[1 + roles.alpha] > 0 ? float(a[1 + c] / a[1 + roles.alpha]) : 0.0f;
+        break;
+      case kNormal:
+        px[c] = float(a[1 + c] * nl);
+        break;
+      case kAlpha:
+      case kWeighted:
+        px[c] = float(a[1 + c] * inv);
+        break;
+      case kSame:
+        px[c] = float(a[1 + c]);
+        break;
+    }
+  }
+}
+
+}  // namespace
+
+Image mergeParts(const std::vector<PartInfo>& parts, const std::function<Image(size_t)>& load,
+                 bool allowIncomplete) {
+  const MergePlan plan = planMerge(parts);
+  if (!allowIncomplete) requireComplete(plan, parts.size());
+  Image out = emptyMergedImage(plan);
+  const size_t nc = plan.channels.size(), npix = size_t(plan.width) * plan.height;
+  const std::vector<uint16_t> holders = countHolders(parts, plan.width, plan.height);
+  const bool anyCombined =
+      std::any_of(holders.begin(), holders.end(), [](uint16_t n) { return n > 1; });
+  const ChannelRoles roles = classifyChannels(plan.channels);
+
+  // In double, per combined pixel: the sample count, then one slot per channel (a colour's
+  // mean and, in its variance's slot, M2; sums for the rest). As much memory as the film.
+  const size_t stride = nc + 1;
+  std::vector<double> acc(anyCombined ? npix * stride : 0, 0.0);
+  for (size_t i : sampleOrder(parts)) {
+    const Image img = load(i);
+    requireUnchanged(parts[i], img);
+    addPart(parts[i], img, roles, holders, stride, &acc, &out);
   }
 
   if (anyCombined)
-    for (size_t o = 0; o < npix; ++o) {
-      if (holders[o] < 2) continue;
-      const double* a = &acc[o * stride];
-      float* px = &out.pixels[o * nc];
-      const double n = a[0], inv = 1.0 / n;
-      double nl = 0;
-      for (size_t c = 0; c < nc; ++c)
-        if (kind[c] == kNormal) nl += a[1 + c] * a[1 + c];
-      nl = nl > 0 ? 1.0 / std::sqrt(nl) : 0.0;
-      for (size_t c = 0; c < nc; ++c) {
-        switch (kind[c]) {
-          case kColour:
-            px[c] = float(a[1 + c]);
-            break;
-          case kVariance:
-            px[c] = float(varianceOfMean({n, 0, a[1 + c]}));
-            break;
-          case kDepth:
-            px[c] = a[1 + alpha] > 0 ? float(a[1 + c] / a[1 + alpha]) : 0.0f;
-            break;
-          case kNormal:
-            px[c] = float(a[1 + c] * nl);
-            break;
-          case kAlpha:
-          case kWeighted:
-            px[c] = float(a[1 + c] * inv);
-            break;
-          case kSame:
-            px[c] = float(a[1 + c]);
-            break;
-        }
-      }
-    }
+    for (size_t o = 0; o < npix; ++o)
+      if (holders[o] >= 2) resolveCombinedPixel(roles, &acc[o * stride], nc, &out.pixels[o * nc]);
   return out;
 }
 
