@@ -206,32 +206,24 @@ TexelBins binTexelTriangles(const Mesh& world, const MeshNormalMapLayout& layout
   return bins;
 }
 
-}  // namespace
-
-MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
-                                const HeightField& height, const MeshNormalMapLayout& layout,
-                                int padding) {
+void requireBakeableSize(const Mesh& mesh, const MeshNormalMapLayout& layout) {
   const int W = layout.width, H = layout.height;
   if (W < 1 || H < 1 || W > 16384 || H > 16384 || int64_t(W) * H > (int64_t(1) << 26))
     throw InputError(mesh.name + ": normal map size " + std::to_string(W) + "x" +
                      std::to_string(H) + " is out of range");
   if (mesh.uvs.empty()) throw InputError(mesh.name + ": no UVs to bake a normal map over");
+}
 
-  // The mesh in world space exactly as the renderer shades it (geometry/scene_geometry.h
-  // flattens a mesh with one instance the same way).
-  const Mesh world = meshToWorld(mesh, toWorld);
-
-  MeshNormalMap out;
-  out.layout = layout;
-  out.normals.assign(size_t(W) * H, vec3(0, 0, 1));
-  std::vector<TexelState> state(size_t(W) * H, TexelState::Uncovered);
-  const vec2 texelUv = layout.extent / vec2(W, H);
+// Bump's normal at a shading point, over a footprint of one texel, in the frame normalmap reads
+// with.
+struct TexelNormal {
+  const HeightField& height;
+  vec2 texelUv;
   // Finite differences over one texel (a default BumpSettings): the bake differentiates the
   // height itself, as bump's filtered lookup does where the map is magnified.
-  const heightshading::BumpSettings settings;
+  heightshading::BumpSettings settings;
 
-  // Bump's normal at sp, over a footprint of one texel, in the frame normalmap reads with.
-  auto valueAt = [&](ShadingPoint sp, bool* degenerate) {
+  vec3 operator()(ShadingPoint sp, bool* degenerate) const {
     sp.hasDifferentials = true;
     sp.dudx = texelUv.x;
     sp.dvdy = texelUv.y;
@@ -245,68 +237,90 @@ MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
     const vec3 t = tangentBasis(sp).toTangent(normal);
     const float len = glm::length(t);
     return len > 0 && std::isfinite(len) ? t / len : vec3(0, 0, 1);
-  };
-  auto shadingPointAt = [&](uint32_t prim, float b1, float b2) {
-    return shadingPointOnMesh(world, prim, b1, b2);
-  };
-  auto uvOf = [&](int x, int y) {
-    return layout.origin + vec2((x + 0.5f) / W, (y + 0.5f) / H) * layout.extent;
-  };
-  tbb::combinable<size_t> degenerateCount([] { return size_t(0); });
-
-  if (layout.kind == MeshNormalMapLayout::Kind::Tile) {
-    // Affine: one shading point, moved to each texel's uv.
-    const ShadingPoint templ = shadingPointAt(0, 1.0f / 3.0f, 1.0f / 3.0f);
-    tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
-      throwIfStopRequested("baking a normal map");
-      for (int y = rows.begin(); y != rows.end(); ++y)
-        for (int x = 0; x < W; ++x) {
-          ShadingPoint sp = templ;
-          sp.uv = uvOf(x, y);
-          bool degenerate = false;
-          out.normals[size_t(y) * W + x] = valueAt(sp, &degenerate);
-          degenerateCount.local() += degenerate;
-        }
-    });
-    out.coveredTexels = size_t(W) * H;
-    out.degenerateTexels = degenerateCount.combine(std::plus<size_t>());
-    return out;
   }
+};
 
-  // Rasterise: the triangles in texel space, binned in cells of kCell × kCell texels.
-  const TexelBins bins = binTexelTriangles(world, layout);
-  const std::vector<TexelTriangle>& triangles = bins.triangles;
-  const int cellsX = bins.cellsX;
-  constexpr int kCell = TexelBins::kCell;
-  const auto& cells = bins.cells;
-
+// Affine in uv: one shading point, moved to each texel's uv. Returns the degenerate texels.
+size_t bakeTile(const Mesh& world, const MeshNormalMapLayout& layout, const TexelNormal& normalAt,
+                std::vector<vec3>* normals) {
+  const int W = layout.width, H = layout.height;
+  tbb::combinable<size_t> degenerateCount([] { return size_t(0); });
+  const ShadingPoint templ = shadingPointOnMesh(world, 0, 1.0f / 3.0f, 1.0f / 3.0f);
   tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
     throwIfStopRequested("baking a normal map");
     for (int y = rows.begin(); y != rows.end(); ++y)
       for (int x = 0; x < W; ++x) {
-        const auto& candidates = cells[size_t(y / kCell) * cellsX + x / kCell];
+        ShadingPoint sp = templ;
+        sp.uv = layout.origin + vec2((x + 0.5f) / W, (y + 0.5f) / H) * layout.extent;
+        bool degenerate = false;
+        (*normals)[size_t(y) * W + x] = normalAt(sp, &degenerate);
+        degenerateCount.local() += degenerate;
+      }
+  });
+  return degenerateCount.combine(std::plus<size_t>());
+}
+
+// Rasterises the triangles in texel space: each texel whose centre some triangle covers gets
+// the normalised sum of their normals and is marked Hit. Returns the degenerate texels.
+size_t rasteriseTexels(const Mesh& world, const MeshNormalMapLayout& layout,
+                       const TexelNormal& normalAt, std::vector<vec3>* normals,
+                       std::vector<TexelState>* state) {
+  const int W = layout.width, H = layout.height;
+  tbb::combinable<size_t> degenerateCount([] { return size_t(0); });
+  const TexelBins bins = binTexelTriangles(world, layout);
+  constexpr int kCell = TexelBins::kCell;
+  tbb::parallel_for(tbb::blocked_range<int>(0, H), [&](const tbb::blocked_range<int>& rows) {
+    throwIfStopRequested("baking a normal map");
+    for (int y = rows.begin(); y != rows.end(); ++y)
+      for (int x = 0; x < W; ++x) {
+        const auto& candidates = bins.cells[size_t(y / kCell) * bins.cellsX + x / kCell];
         const glm::vec2 p(x + 0.5f, y + 0.5f);
         vec3 sum(0.0f);
         int count = 0;
         bool degenerate = false;
         for (uint32_t k : candidates) {
-          const TexelTriangle& t = triangles[k];
+          const TexelTriangle& t = bins.triangles[k];
           float b1, b2;
           if (p.x < t.lo.x || p.x > t.hi.x || p.y < t.lo.y || p.y > t.hi.y ||
               !inside(t, p, &b1, &b2))
             continue;
-          sum += valueAt(shadingPointAt(t.prim, b1, b2), &degenerate);
+          sum += normalAt(shadingPointOnMesh(world, t.prim, b1, b2), &degenerate);
           ++count;
         }
         if (count == 0) continue;
         const size_t i = size_t(y) * W + x;
         const float len = glm::length(sum);
-        out.normals[i] = len > 0 ? sum / len : vec3(0, 0, 1);
-        state[i] = TexelState::Hit;
+        (*normals)[i] = len > 0 ? sum / len : vec3(0, 0, 1);
+        (*state)[i] = TexelState::Hit;
         degenerateCount.local() += degenerate;
       }
   });
-  out.degenerateTexels = degenerateCount.combine(std::plus<size_t>());
+  return degenerateCount.combine(std::plus<size_t>());
+}
+
+}  // namespace
+
+MeshNormalMap bakeMeshNormalMap(const Mesh& mesh, const glm::mat4& toWorld,
+                                const HeightField& height, const MeshNormalMapLayout& layout,
+                                int padding) {
+  requireBakeableSize(mesh, layout);
+  const int W = layout.width, H = layout.height;
+  // The mesh in world space exactly as the renderer shades it (geometry/scene_geometry.h
+  // flattens a mesh with one instance the same way).
+  const Mesh world = meshToWorld(mesh, toWorld);
+  const TexelNormal normalAt{height, layout.extent / vec2(W, H), {}};
+
+  MeshNormalMap out;
+  out.layout = layout;
+  out.normals.assign(size_t(W) * H, vec3(0, 0, 1));
+  if (layout.kind == MeshNormalMapLayout::Kind::Tile) {
+    out.degenerateTexels = bakeTile(world, layout, normalAt, &out.normals);
+    out.coveredTexels = size_t(W) * H;
+    return out;
+  }
+
+  std::vector<TexelState> state(size_t(W) * H, TexelState::Uncovered);
+  out.degenerateTexels = rasteriseTexels(world, layout, normalAt, &out.normals, &state);
   for (TexelState s : state) out.coveredTexels += s == TexelState::Hit;
   dilate(W, H, state, padding, &out.normals);
   for (auto& n : out.normals) {
