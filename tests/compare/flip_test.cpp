@@ -11,25 +11,12 @@
 #include <random>
 #include <stdexcept>
 
+#include "support/rgba_image.h"
+
 namespace relief {
 namespace {
 
-Image makeImage(int w, int h, const std::function<Color(int, int)>& colour) {
-  Image img;
-  img.width = w;
-  img.height = h;
-  img.channels = {"R", "G", "B", "A"};
-  img.pixels.resize(size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const Color c = colour(x, y);
-      img.at(x, y, 0) = c.r;
-      img.at(x, y, 1) = c.g;
-      img.at(x, y, 2) = c.b;
-      img.at(x, y, 3) = 1.0f;
-    }
-  return img;
-}
+using test::makeImage;
 
 Image uniform(int w, int h, Color c) {
   return makeImage(w, h, [c](int, int) { return c; });
@@ -106,53 +93,71 @@ double greyLightness(double y) {
 
 // A direct transcription of the paper for checking the separable implementation: full 2D
 // kernels, plain clamp-to-edge correlation, double precision. Slow, so only for small images.
-std::vector<double> directFlip(const Image& refImage, const Image& testImage, double ppd) {
-  const int w = refImage.width, h = refImage.height;
-  const double pi = 3.14159265358979323846;
-  const double M[3][3] = {{10135552.0 / 24577794, 8788810.0 / 24577794, 4435075.0 / 24577794},
-                          {2613072.0 / 12288897, 8788810.0 / 12288897, 887015.0 / 12288897},
-                          {1425312.0 / 73733382, 8788810.0 / 73733382, 70074185.0 / 73733382}};
-  const double white[3] = {M[0][0] + M[0][1] + M[0][2], M[1][0] + M[1][1] + M[1][2],
-                           M[2][0] + M[2][1] + M[2][2]};
-  auto xyz = [&](const double rgb[3], double out[3]) {
+namespace direct {
+
+const double kPi = 3.14159265358979323846;
+// Linear sRGB to XYZ (D65), and XYZ of white, by which XYZ is normalised.
+const double kM[3][3] = {{10135552.0 / 24577794, 8788810.0 / 24577794, 4435075.0 / 24577794},
+                         {2613072.0 / 12288897, 8788810.0 / 12288897, 887015.0 / 12288897},
+                         {1425312.0 / 73733382, 8788810.0 / 73733382, 70074185.0 / 73733382}};
+const double kWhite[3] = {kM[0][0] + kM[0][1] + kM[0][2], kM[1][0] + kM[1][1] + kM[1][2],
+                          kM[2][0] + kM[2][1] + kM[2][2]};
+
+void xyz(const double rgb[3], double out[3]) {
+  for (int i = 0; i < 3; ++i)
+    out[i] = (kM[i][0] * rgb[0] + kM[i][1] * rgb[1] + kM[i][2] * rgb[2]) / kWhite[i];
+}
+
+double det(const double m[3][3]) {
+  return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+         m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+         m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+}
+
+// The inverse of xyz(): M·rgb = target·white, by Cramer's rule.
+void solve(const double target[3], double rgb[3]) {
+  double b[3], A[3][3];
+  for (int i = 0; i < 3; ++i) b[i] = target[i] * kWhite[i];
+  const double d = det(kM);
+  for (int c = 0; c < 3; ++c) {
     for (int i = 0; i < 3; ++i)
-      out[i] = (M[i][0] * rgb[0] + M[i][1] * rgb[1] + M[i][2] * rgb[2]) / white[i];
-  };
-  auto solve = [&](const double target[3], double rgb[3]) {  // M·rgb = target·white (Cramer)
-    double b[3], A[3][3];
-    for (int i = 0; i < 3; ++i) b[i] = target[i] * white[i];
-    auto det = [](const double m[3][3]) {
-      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-             m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    };
-    const double d = det(M);
-    for (int c = 0; c < 3; ++c) {
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) A[i][j] = j == c ? b[i] : M[i][j];
-      rgb[c] = det(A) / d;
-    }
-  };
-  auto huntLab = [&](const double rgb[3], double out[3]) {
-    double t[3];
-    xyz(rgb, t);
-    const double delta = 6.0 / 29.0;
-    for (double& v : t)
-      v = v > delta * delta * delta ? std::cbrt(v) : v / (3 * delta * delta) + 4.0 / 29.0;
-    out[0] = 116 * t[1] - 16;
-    out[1] = 0.01 * out[0] * 500 * (t[0] - t[1]);
-    out[2] = 0.01 * out[0] * 200 * (t[1] - t[2]);
-  };
-  auto hyab = [](const double a[3], const double b[3]) {
-    return std::abs(a[0] - b[0]) + std::hypot(a[1] - b[1], a[2] - b[2]);
-  };
-  // 2D kernels.
+      for (int j = 0; j < 3; ++j) A[i][j] = j == c ? b[i] : kM[i][j];
+    rgb[c] = det(A) / d;
+  }
+}
+
+// CIELab with the Hunt adjustment (a*, b* scaled by L*/100).
+void huntLab(const double rgb[3], double out[3]) {
+  double t[3];
+  xyz(rgb, t);
+  const double delta = 6.0 / 29.0;
+  for (double& v : t)
+    v = v > delta * delta * delta ? std::cbrt(v) : v / (3 * delta * delta) + 4.0 / 29.0;
+  out[0] = 116 * t[1] - 16;
+  out[1] = 0.01 * out[0] * 500 * (t[0] - t[1]);
+  out[2] = 0.01 * out[0] * 200 * (t[1] - t[2]);
+}
+
+double hyab(const double a[3], const double b[3]) {
+  return std::abs(a[0] - b[0]) + std::hypot(a[1] - b[1], a[2] - b[2]);
+}
+
+// A square kernel of (2·radius + 1)² weights, row-major.
+struct Kernel {
+  int radius = 0;
+  std::vector<double> weights;
+};
+
+// The contrast sensitivity functions of the three opponent channels, each normalised to sum 1.
+std::vector<Kernel> csfKernels(double ppd) {
+  const double pi = kPi;
   const double terms[3][4] = {
       {1, 0.0047, 0, 1e-5}, {1, 0.0053, 0, 1e-5}, {34.1, 0.04, 13.5, 0.025}};
   const int rc = int(std::ceil(3 * std::sqrt(0.04 / (2 * pi * pi)) * ppd)), nc = 2 * rc + 1;
-  std::vector<double> csf[3];
+  std::vector<Kernel> csf(3);
   for (int k = 0; k < 3; ++k) {
-    csf[k].resize(nc * nc);
+    csf[k].radius = rc;
+    csf[k].weights.resize(nc * nc);
     double sum = 0;
     for (int y = -rc; y <= rc; ++y)
       for (int x = -rc; x <= rc; ++x) {
@@ -160,72 +165,103 @@ std::vector<double> directFlip(const Image& refImage, const Image& testImage, do
         const double v =
             terms[k][0] * std::sqrt(pi / terms[k][1]) * std::exp(-pi * pi * z / terms[k][1]) +
             terms[k][2] * std::sqrt(pi / terms[k][3]) * std::exp(-pi * pi * z / terms[k][3]);
-        sum += csf[k][(y + rc) * nc + x + rc] = v;
+        sum += csf[k].weights[(y + rc) * nc + x + rc] = v;
       }
-    for (double& v : csf[k]) v /= sum;
+    for (double& v : csf[k].weights) v /= sum;
   }
+  return csf;
+}
+
+// The edge (first derivative of a Gaussian in x) or point (second derivative) detector, its
+// positive and its negative weights each normalised to sum ±1.
+Kernel featureKernel(double ppd, bool edge) {
   const double sd = 0.5 * 0.082 * ppd;
   const int rf = int(std::ceil(3 * sd)), nf = 2 * rf + 1;
-  std::vector<double> edge(nf * nf), point(nf * nf);
-  for (std::vector<double>* kernel : {&edge, &point}) {
-    double pos = 0, neg = 0;
-    for (int y = -rf; y <= rf; ++y)
-      for (int x = -rf; x <= rf; ++x) {
-        const double g = std::exp(-(x * x + y * y) / (2 * sd * sd));
-        const double v = kernel == &edge ? -x * g : (x * x / (sd * sd) - 1) * g;
-        (*kernel)[(y + rf) * nf + x + rf] = v;
-        (v > 0 ? pos : neg) += v;
-      }
-    for (double& v : *kernel) v = v > 0 ? v / pos : v / -neg;
-  }
-  auto correlate = [&](const std::vector<double>& plane, const std::vector<double>& k, int r, int x,
-                       int y, bool transpose) {
-    double acc = 0;
-    const int n = 2 * r + 1;
-    for (int j = -r; j <= r; ++j)
-      for (int i = -r; i <= r; ++i) {
-        const double weight = transpose ? k[(i + r) * n + j + r] : k[(j + r) * n + i + r];
-        acc += weight * plane[std::clamp(y + j, 0, h - 1) * w + std::clamp(x + i, 0, w - 1)];
-      }
-    return acc;
-  };
-  struct Out {
-    std::vector<double> lab, edges, points;
-  };
-  auto prepare = [&](const Image& img) {
-    std::vector<double> opp[3];
-    for (auto& p : opp) p.resize(w * h);
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        double rgb[3], t[3];
-        for (int c = 0; c < 3; ++c) rgb[c] = std::clamp(double(img.at(x, y, c)), 0.0, 1.0);
-        xyz(rgb, t);
-        opp[0][y * w + x] = 116 * t[1] - 16;
-        opp[1][y * w + x] = 500 * (t[0] - t[1]);
-        opp[2][y * w + x] = 200 * (t[1] - t[2]);
-      }
-    Out o;
-    o.lab.resize(3 * w * h);
-    o.edges.resize(w * h);
-    o.points.resize(w * h);
-    std::vector<double> yn(w * h);
-    for (int i = 0; i < w * h; ++i) yn[i] = (opp[0][i] + 16) / 116;
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        double f[3], rgb[3];
-        for (int c = 0; c < 3; ++c) f[c] = correlate(opp[c], csf[c], rc, x, y, false);
-        const double fy = (f[0] + 16) / 116, t[3] = {fy + f[1] / 500, fy, fy - f[2] / 200};
-        solve(t, rgb);
-        for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
-        huntLab(rgb, &o.lab[3 * (y * w + x)]);
-        o.edges[y * w + x] =
-            std::hypot(correlate(yn, edge, rf, x, y, false), correlate(yn, edge, rf, x, y, true));
-        o.points[y * w + x] =
-            std::hypot(correlate(yn, point, rf, x, y, false), correlate(yn, point, rf, x, y, true));
-      }
-    return o;
-  };
-  const Out r = prepare(refImage), t = prepare(testImage);
+  Kernel kernel{rf, std::vector<double>(nf * nf)};
+  double pos = 0, neg = 0;
+  for (int y = -rf; y <= rf; ++y)
+    for (int x = -rf; x <= rf; ++x) {
+      const double g = std::exp(-(x * x + y * y) / (2 * sd * sd));
+      const double v = edge ? -x * g : (x * x / (sd * sd) - 1) * g;
+      kernel.weights[(y + rf) * nf + x + rf] = v;
+      (v > 0 ? pos : neg) += v;
+    }
+  for (double& v : kernel.weights) v = v > 0 ? v / pos : v / -neg;
+  return kernel;
+}
+
+// The w×h plane correlated with k (or its transpose) at (x, y), clamping at the edges.
+double correlate(const std::vector<double>& plane, int w, int h, const Kernel& k, int x, int y,
+                 bool transpose) {
+  double acc = 0;
+  const int r = k.radius, n = 2 * r + 1;
+  for (int j = -r; j <= r; ++j)
+    for (int i = -r; i <= r; ++i) {
+      const double weight =
+          transpose ? k.weights[(i + r) * n + j + r] : k.weights[(j + r) * n + i + r];
+      acc += weight * plane[std::clamp(y + j, 0, h - 1) * w + std::clamp(x + i, 0, w - 1)];
+    }
+  return acc;
+}
+
+// The image in the opponent space the CSFs filter: L*, 500·(X − Y), 200·(Y − Z) of the cube roots.
+std::vector<std::vector<double>> opponentPlanes(const Image& img) {
+  const int w = img.width, h = img.height;
+  std::vector<std::vector<double>> opp(3, std::vector<double>(w * h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double rgb[3], t[3];
+      for (int c = 0; c < 3; ++c) rgb[c] = std::clamp(double(img.at(x, y, c)), 0.0, 1.0);
+      xyz(rgb, t);
+      opp[0][y * w + x] = 116 * t[1] - 16;
+      opp[1][y * w + x] = 500 * (t[0] - t[1]);
+      opp[2][y * w + x] = 200 * (t[1] - t[2]);
+    }
+  return opp;
+}
+
+struct Kernels {
+  std::vector<Kernel> csf;
+  Kernel edge, point;
+};
+
+// Per pixel: the CSF-filtered colour in Hunt-adjusted Lab, and the edge and point strengths.
+struct Planes {
+  std::vector<double> lab, edges, points;
+};
+
+Planes filteredPlanes(const Image& img, const Kernels& k) {
+  const int w = img.width, h = img.height;
+  const std::vector<std::vector<double>> opp = opponentPlanes(img);
+  Planes o;
+  o.lab.resize(3 * w * h);
+  o.edges.resize(w * h);
+  o.points.resize(w * h);
+  std::vector<double> yn(w * h);
+  for (int i = 0; i < w * h; ++i) yn[i] = (opp[0][i] + 16) / 116;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double f[3], rgb[3];
+      for (int c = 0; c < 3; ++c) f[c] = correlate(opp[c], w, h, k.csf[c], x, y, false);
+      const double fy = (f[0] + 16) / 116, t[3] = {fy + f[1] / 500, fy, fy - f[2] / 200};
+      solve(t, rgb);
+      for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
+      huntLab(rgb, &o.lab[3 * (y * w + x)]);
+      o.edges[y * w + x] = std::hypot(correlate(yn, w, h, k.edge, x, y, false),
+                                      correlate(yn, w, h, k.edge, x, y, true));
+      o.points[y * w + x] = std::hypot(correlate(yn, w, h, k.point, x, y, false),
+                                       correlate(yn, w, h, k.point, x, y, true));
+    }
+  return o;
+}
+
+}  // namespace direct
+
+std::vector<double> directFlip(const Image& refImage, const Image& testImage, double ppd) {
+  using namespace direct;
+  const int w = refImage.width, h = refImage.height;
+  const Kernels kernels{csfKernels(ppd), featureKernel(ppd, true), featureKernel(ppd, false)};
+  const Planes r = filteredPlanes(refImage, kernels), t = filteredPlanes(testImage, kernels);
   double green[3] = {0, 1, 0}, blue[3] = {0, 0, 1}, g[3], b[3];
   huntLab(green, g);
   huntLab(blue, b);

@@ -11,28 +11,12 @@
 #include <functional>
 #include <stdexcept>
 
+#include "support/rgba_image.h"
+
 namespace relief {
 namespace {
 
-// w×h image with colour(x, y) and coverage covered(x, y).
-Image makeImage(
-    int w, int h, const std::function<Color(int, int)>& colour,
-    const std::function<bool(int, int)>& covered = [](int, int) { return true; }) {
-  Image img;
-  img.width = w;
-  img.height = h;
-  img.channels = {"R", "G", "B", "A"};
-  img.pixels.resize(size_t(w) * h * 4);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const Color c = colour(x, y);
-      img.at(x, y, 0) = c.r;
-      img.at(x, y, 1) = c.g;
-      img.at(x, y, 2) = c.b;
-      img.at(x, y, 3) = covered(x, y) ? 1.0f : 0.0f;
-    }
-  return img;
-}
+using test::makeImage;
 
 Image constant(int w, int h, Color c) {
   return makeImage(w, h, [c](int, int) { return c; });
