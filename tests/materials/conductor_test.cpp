@@ -155,14 +155,7 @@ TEST(Conductor, RoughIsReciprocal) {
   TestScene scene;
   for (float roughness : kRoughnesses) {
     const Bsdf& b = scene.flatBsdf(roughJson(roughness, R"("material": "Cu")"));
-    Pcg32 rng(5);
-    double worst = 0;
-    for (int k = 0; k < 2000; ++k) {
-      const vec3 a = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-      const vec3 c = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-      worst = std::max(worst, reciprocityError(b, a, c));
-    }
-    EXPECT_LT(worst, 1e-4) << roughness;
+    EXPECT_LT(worstReciprocityError(b, 5, 2000), 1e-4) << roughness;
   }
 }
 

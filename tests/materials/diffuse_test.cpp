@@ -64,12 +64,7 @@ TEST(Diffuse, AlbedoIsTheColourAndDefaultIsHalf) {
 TEST(Diffuse, IsReciprocal) {
   TestScene scene;
   const Bsdf& b = scene.flatBsdf(R"({"type": "diffuse", "color": 0.7})");
-  Pcg32 rng(3);
-  for (int k = 0; k < 1000; ++k) {
-    const vec3 a = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-    const vec3 c = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-    ASSERT_LT(reciprocityError(b, a, c), 1e-5) << k;
-  }
+  EXPECT_LT(worstReciprocityError(b, 3, 1000), 1e-5);
 }
 
 TEST(Diffuse, NothingBelowTheShadingHemisphere) {

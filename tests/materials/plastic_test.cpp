@@ -118,14 +118,7 @@ TEST(Plastic, IsReciprocal) {
   TestScene scene;
   for (float roughness : {0.0f, 0.1f, 0.3f, 0.7f}) {
     const Bsdf& b = scene.flatBsdf(plasticJson(roughness, "[0.9, 0.5, 0.1]"));
-    Pcg32 rng(8);
-    double worst = 0;
-    for (int k = 0; k < 2000; ++k) {
-      const vec3 a = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-      const vec3 c = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
-      worst = std::max(worst, reciprocityError(b, a, c));
-    }
-    EXPECT_LT(worst, 1e-4) << roughness;
+    EXPECT_LT(worstReciprocityError(b, 8, 2000), 1e-4) << roughness;
   }
 }
 

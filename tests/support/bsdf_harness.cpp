@@ -240,6 +240,21 @@ bool finite(const vec3& v) {
   return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
+// One sample() call: false, counted in r->failedSamples or r->deltaSamples, when it fails or
+// is a Dirac sample.
+template <class Result>
+bool drawNonDeltaSample(const Bsdf& bsdf, const vec3& wo, Pcg32& rng, BsdfSample* s, Result* r) {
+  if (!bsdf.sample(wo, rng.next3(), s)) {
+    ++r->failedSamples;
+    return false;
+  }
+  if (s->lobe & kSpecular) {
+    ++r->deltaSamples;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -328,14 +343,7 @@ ChiSquareResult chiSquareTest(const Bsdf& bsdf, const vec3& woWorld,
   Pcg32 rng(options.seed);
   for (int k = 0; k < options.samples; ++k) {
     BsdfSample s;
-    if (!bsdf.sample(wo, rng.next3(), &s)) {
-      ++r.failedSamples;
-      continue;
-    }
-    if (s.lobe & kSpecular) {
-      ++r.deltaSamples;
-      continue;
-    }
+    if (!drawNonDeltaSample(bsdf, wo, rng, &s, &r)) continue;
     const float len = glm::length(s.wi);
     if (!finite(s.wi) || std::abs(len - 1) > 1e-3f || !finite(s.weight) || !(s.pdf > 0) ||
         !std::isfinite(s.pdf)) {
@@ -422,14 +430,7 @@ SampleConsistency checkSampleConsistency(const Bsdf& bsdf, const vec3& woWorld, 
   Pcg32 rng(seed);
   for (int k = 0; k < samples; ++k) {
     BsdfSample s;
-    if (!bsdf.sample(wo, rng.next3(), &s)) {
-      ++r.failedSamples;
-      continue;
-    }
-    if (s.lobe & kSpecular) {
-      ++r.deltaSamples;
-      continue;
-    }
+    if (!drawNonDeltaSample(bsdf, wo, rng, &s, &r)) continue;
     ++r.checked;
     const Color f = bsdf.eval(wo, s.wi);
     const float p = bsdf.pdf(wo, s.wi);
@@ -464,6 +465,17 @@ double reciprocityError(const Bsdf& bsdf, const vec3& a, const vec3& b, double f
     const double scale = std::max(std::max(std::abs(x), std::abs(y)), floor);
     if (std::abs(x) < floor && std::abs(y) < floor) continue;
     worst = std::max(worst, std::abs(x - y) / scale);
+  }
+  return worst;
+}
+
+double worstReciprocityError(const Bsdf& bsdf, uint64_t seed, int pairs) {
+  Pcg32 rng(seed);
+  double worst = 0;
+  for (int k = 0; k < pairs; ++k) {
+    const vec3 a = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
+    const vec3 c = directionFromAngles(89 * rng.nextFloat(), 360 * rng.nextFloat());
+    worst = std::max(worst, reciprocityError(bsdf, a, c));
   }
   return worst;
 }

@@ -179,5 +179,8 @@ SampleConsistency checkSampleConsistency(const Bsdf& bsdf, const vec3& woWorld, 
 // |eval(a, b) / |cos b| − eval(b, a) / |cos a|| / max(both, floor), maximised over channels
 // (cosines against the BSDF's shading normal). 0 when both values are below `floor`.
 double reciprocityError(const Bsdf& bsdf, const vec3& a, const vec3& b, double floor = 1e-4);
+// The largest reciprocityError over `pairs` pairs of directions drawn from Pcg32(seed), each up
+// to 89° from the normal at any azimuth.
+double worstReciprocityError(const Bsdf& bsdf, uint64_t seed, int pairs);
 
 }  // namespace relief::test
