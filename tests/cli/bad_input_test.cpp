@@ -2,6 +2,8 @@
 // the line, for JSON syntax errors) or the offending option, no crash, and an output file
 // that already exists left exactly as it was (no half-written or deleted image, no stray
 // temporary beside it).
+#include "support/bad_input.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,65 +21,15 @@ namespace fs = std::filesystem;
 
 const char kUntouched[] = "these bytes must survive a failed render\n";
 
-// A scene that would render (16×16, 1 spp) if nothing else were wrong.
-json validScene() {
-  return {
-      {"render", {{"width", 16}, {"height", 16}, {"spp", 1}}},
-      {"camera", {{"position", {0, 2, 4}}, {"look_at", {0, 0, 0}}}},
-      {"materials", {{"floor", {{"type", "diffuse"}, {"color", 0.5}}}}},
-      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}, {"intensity", 10}}})},
-      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})},
-  };
-}
-
-struct BadInputCase {
-  std::string name;
-  // Writes the inputs into dir; returns the arguments after "relief" ({out} = the output).
-  std::function<std::vector<std::string>(const TempDir& dir)> prepare;
-  std::vector<std::string> expectedInStderr;  // each must appear; {dir} = the temp folder
-  std::string outputName = "out.exr";
-};
-
-// Test names instead of byte dumps in gtest's messages.
-void PrintTo(const BadInputCase& c, std::ostream* os) {
-  *os << c.name;
-}
-
-std::string substitute(std::string s, const std::string& key, const std::string& value) {
-  for (size_t pos; (pos = s.find(key)) != std::string::npos;) s.replace(pos, key.size(), value);
-  return s;
-}
-
 class BadInput : public ::testing::TestWithParam<BadInputCase> {};
 
 TEST_P(BadInput, ExitsTwoWithAMessageAndLeavesTheOutputAlone) {
-  const BadInputCase& c = GetParam();
-  TempDir dir("relief-bad-input");
-  const fs::path out = dir / c.outputName;
-  writeTextFile(out, kUntouched);
-  std::vector<std::string> args = c.prepare(dir);
-  for (auto& a : args) a = substitute(a, "{out}", out.string());
-  const std::vector<std::string> filesBefore = dir.fileNames();
-
-  const ProcessResult r = runRelief(args, 60);
-  ASSERT_FALSE(r.timedOut) << r.describe();
-  ASSERT_TRUE(r.exited) << "crashed: " << r.describe();
-  EXPECT_EQ(r.exitCode, 2) << r.describe();
-  EXPECT_FALSE(r.err.empty()) << "no message on stderr";
-  for (const auto& expected : c.expectedInStderr) {
-    const std::string want = substitute(expected, "{dir}", dir.path().string());
-    EXPECT_NE(r.err.find(want), std::string::npos)
-        << "stderr should mention \"" << want << "\"; " << r.describe();
-  }
-  const std::string after = readFileBytes(out);
-  EXPECT_TRUE(after == kUntouched)
-      << "the existing output was modified (now " << after.size() << " bytes)";
-  EXPECT_EQ(dir.fileNames(), filesBefore) << "files appeared or disappeared next to the output";
+  expectCleanFailure(GetParam(), "relief-bad-input", kUntouched);
 }
 
-// Writes validScene() with `edit` applied to <dir>/scene.json; returns its path.
+// Writes smallValidScene() with `edit` applied to <dir>/scene.json; returns its path.
 std::string sceneWith(const TempDir& dir, const std::function<void(json&)>& edit) {
-  json scene = validScene();
+  json scene = smallValidScene();
   edit(scene);
   return writeSceneFile(dir / "scene.json", scene);
 }
@@ -241,8 +193,9 @@ std::vector<BadInputCase> cases() {
   c.push_back({"NonFiniteNumber",
                [](const TempDir& d) {
                  // 1e999 is valid JSON syntax but overflows to infinity.
-                 writeTextFile(d / "inf.json", substitute(validScene().dump(2), "\"intensity\": 10",
-                                                          "\"intensity\": 1e999"));
+                 writeTextFile(d / "inf.json",
+                               substitute(smallValidScene().dump(2), "\"intensity\": 10",
+                                          "\"intensity\": 1e999"));
                  return renderArgs((d / "inf.json").string());
                },
                {"{dir}/inf.json", "1e999"}});
@@ -257,7 +210,7 @@ INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(cases()),
 // The valid scene itself renders: the failures above come from what each case broke.
 TEST(BadInputBaseline, ValidSceneRenders) {
   TempDir dir("relief-bad-input");
-  const std::string scene = writeSceneFile(dir / "scene.json", validScene());
+  const std::string scene = writeSceneFile(dir / "scene.json", smallValidScene());
   const ProcessResult r = runRelief({"render", scene, "-o", (dir / "ok.exr").string(), "--quiet"});
   EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
   EXPECT_TRUE(fs::exists(dir / "ok.exr"));

@@ -15,13 +15,7 @@ namespace {
 Image renderDefault(const TempDir& dir, const std::string& name,
                     const std::vector<std::string>& extra) {
   const std::string out = (dir / name).string();
-  std::vector<std::string> args = {
-      "render", sourcePath("scenes/default.json"), "-o", out, "--res", "48x32", "--spp", "4",
-      "--quiet"};
-  args.insert(args.end(), extra.begin(), extra.end());
-  const ProcessResult r = runRelief(args);
-  EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
-  if (!r.exited || r.exitCode != 0) return {};
+  if (!renderSmallDefault(out, extra)) return {};
   return readImage(out);
 }
 

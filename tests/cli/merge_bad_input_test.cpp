@@ -8,6 +8,7 @@
 
 #include "image/image_io.h"
 #include "shard/partial_image.h"
+#include "support/bad_input.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {
@@ -44,14 +45,7 @@ class PartsOnDisk {
         {"samples14.exr", {"--samples", "1:4"}},
         {"whole.png", {}}};
     if (renders.count(name)) {
-      std::vector<std::string> args = {"render", sourcePath("scenes/default.json"),
-                                       "-o",     (dir_ / name).string(),
-                                       "--res",  "48x32",
-                                       "--spp",  "4",
-                                       "--quiet"};
-      args.insert(args.end(), renders.at(name).begin(), renders.at(name).end());
-      const ProcessResult r = runRelief(args);
-      EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+      renderSmallDefault((dir_ / name).string(), renders.at(name));
     } else if (name == "plain.exr" || name == "interrupted.exr") {
       // An EXR with no relief metadata, and a part that was interrupted.
       make("top.exr");
@@ -72,45 +66,10 @@ class PartsOnDisk {
   TempDir dir_{"relief-merge-parts"};
 };
 
-struct MergeBadInputCase {
-  std::string name;
-  // Copies or writes inputs into dir; returns the arguments after "relief" ({out} = output).
-  std::function<std::vector<std::string>(const TempDir& dir)> prepare;
-  std::vector<std::string> expectedInStderr;  // each must appear; {dir} = the temp folder
-  std::string outputName = "out.exr";
-};
-
-void PrintTo(const MergeBadInputCase& c, std::ostream* os) {
-  *os << c.name;
-}
-
-std::string substitute(std::string s, const std::string& key, const std::string& value) {
-  for (size_t pos; (pos = s.find(key)) != std::string::npos;) s.replace(pos, key.size(), value);
-  return s;
-}
-
-class MergeBadInput : public ::testing::TestWithParam<MergeBadInputCase> {};
+class MergeBadInput : public ::testing::TestWithParam<BadInputCase> {};
 
 TEST_P(MergeBadInput, ExitsTwoWithAMessageAndLeavesTheOutputAlone) {
-  const MergeBadInputCase& c = GetParam();
-  TempDir dir("relief-merge-bad");
-  const fs::path out = dir / c.outputName;
-  writeTextFile(out, kUntouched);
-  std::vector<std::string> args = c.prepare(dir);
-  for (auto& a : args) a = substitute(a, "{out}", out.string());
-  const std::vector<std::string> filesBefore = dir.fileNames();
-
-  const ProcessResult r = runRelief(args, 60);
-  ASSERT_FALSE(r.timedOut) << r.describe();
-  ASSERT_TRUE(r.exited) << "crashed: " << r.describe();
-  EXPECT_EQ(r.exitCode, 2) << r.describe();
-  for (const auto& expected : c.expectedInStderr) {
-    const std::string want = substitute(expected, "{dir}", dir.path().string());
-    EXPECT_NE(r.err.find(want), std::string::npos)
-        << "stderr should mention \"" << want << "\"; " << r.describe();
-  }
-  EXPECT_TRUE(readFileBytes(out) == kUntouched) << "the existing output was modified";
-  EXPECT_EQ(dir.fileNames(), filesBefore) << "files appeared or disappeared next to the output";
+  expectCleanFailure(GetParam(), "relief-merge-bad", kUntouched);
 }
 
 // `relief merge` of the named parts (copied into the case's folder) into {out}.
@@ -124,17 +83,11 @@ std::function<std::vector<std::string>(const TempDir&)> mergeOf(std::vector<std:
 }
 
 std::function<std::vector<std::string>(const TempDir&)> renderWith(std::vector<std::string> extra) {
-  return [extra](const TempDir&) {
-    std::vector<std::string> args = {
-        "render", sourcePath("scenes/default.json"), "-o", "{out}", "--res", "48x32", "--spp", "4",
-        "--quiet"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return args;
-  };
+  return [extra](const TempDir&) { return smallDefaultRenderArgs("{out}", extra); };
 }
 
-std::vector<MergeBadInputCase> cases() {
-  std::vector<MergeBadInputCase> c;
+std::vector<BadInputCase> cases() {
+  std::vector<BadInputCase> c;
   c.push_back({"OverlappingCrops",
                mergeOf({"top.exr", "middle.exr", "bottom.exr"}),
                {"{dir}/top.exr and {dir}/middle.exr overlap", "samples 0:4", "pixels 0,8,48,16"}});
@@ -186,7 +139,7 @@ std::vector<MergeBadInputCase> cases() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cli, MergeBadInput, ::testing::ValuesIn(cases()),
-                         [](const ::testing::TestParamInfo<MergeBadInputCase>& info) {
+                         [](const ::testing::TestParamInfo<BadInputCase>& info) {
                            return info.param.name;
                          });
 

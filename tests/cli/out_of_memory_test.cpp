@@ -51,22 +51,13 @@ TEST(OutOfMemory, DicingSaysWhichSettingToChange) {
   GTEST_SKIP() << "AddressSanitizer reserves terabytes of address space: no RLIMIT_AS run";
 #endif
   TempDir dir("relief-oom");
-  const json scene = {
-      {"render",
-       {{"width", 64},
-        {"height", 64},
-        {"spp", 1},
-        {"relief", "displacement"},
-        {"dicing_rate", 0.02},
-        {"dicing_max_depth", 30},
-        {"dicing_max_triangles", 1 << 30}}},
-      {"camera", {{"position", {0, 2, 3}}, {"look_at", {0, 0, 0}}}},
-      {"materials",
-       {{"floor",
-         {{"type", "diffuse"},
-          {"relief", {{"height", {{"type", "noise"}, {"frequency", 8}}}, {"scale", 0.05}}}}}}},
-      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}}})},
-      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})}};
+  const json scene = noiseReliefPlaneScene({{"width", 64},
+                                            {"height", 64},
+                                            {"spp", 1},
+                                            {"relief", "displacement"},
+                                            {"dicing_rate", 0.02},
+                                            {"dicing_max_depth", 30},
+                                            {"dicing_max_triangles", 1 << 30}});
   const std::string file = writeSceneFile(dir / "scene.json", scene);
   bool signalled = false;
   const int code =

@@ -15,12 +15,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string hostName() {
-  char name[256] = {};
-  gethostname(name, sizeof name - 1);
-  return name;
-}
-
 TEST(CliOutputLock, ASecondRenderOntoTheSameFileExitsTwoNamingTheFirst) {
   TempDir dir("relief-render-lock");
   const std::string out = (dir / "out.exr").string();

@@ -30,18 +30,6 @@ json ballScene(bool withRelief) {
 
 class CompareCli : public ::testing::Test {
  protected:
-  // The child inherits our environment: its baked normal maps land in the scratch folder.
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
-  }
-  void TearDown() override {
-    if (oldCache_.empty()) {
-      unsetenv("XDG_CACHE_HOME");
-    } else {
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-    }
-  }
   ProcessResult compare(const std::string& scene, const std::string& out,
                         std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {"compare", scene,   "-o", out,      "--res",
@@ -50,7 +38,8 @@ class CompareCli : public ::testing::Test {
     return runRelief(args, 120);
   }
   TempDir dir_{"relief-compare"};
-  std::string oldCache_;
+  // The child inherits our environment: its baked normal maps land in the scratch folder.
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", (dir_ / "cache").string()};
 };
 
 TEST_F(CompareCli, WritesEveryImageAndAReportWithEveryNumber) {

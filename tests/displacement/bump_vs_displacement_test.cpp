@@ -52,24 +52,13 @@ json sinesSphereScene(double scale, const std::string& method, int segments = 25
 
 class BumpVsDisplacement : public ::testing::Test {
  protected:
-  // `normal` bakes a normal map into the cache folder: keep it in our scratch folder.
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", cache_.path().c_str(), 1);
-  }
-  void TearDown() override {
-    if (oldCache_.empty()) {
-      unsetenv("XDG_CACHE_HOME");
-    } else {
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-    }
-  }
   Image render(double scale, const std::string& method, int segments = 256, double frequency = 8) {
     return renderSceneJson(sinesSphereScene(scale, method, segments, frequency), dir_).image;
   }
   TempDir dir_{"relief-bump-vs-disp"};
   TempDir cache_{"relief-cache"};
-  std::string oldCache_;
+  // `normal` bakes a normal map into the cache folder: keep it in our scratch folder.
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", cache_.path().string()};
 };
 
 TEST_F(BumpVsDisplacement, TinyAmplitudeBumpShadesLikeDisplacement) {

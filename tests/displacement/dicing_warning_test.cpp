@@ -11,20 +11,11 @@ using nlohmann::json;
 
 TEST(DicingWarning, ABindingTriangleBudgetNamesTheSettingToChange) {
   TempDir dir("relief-dicing-warning");
-  const json scene = {
-      {"render",
-       {{"width", 48},
-        {"height", 48},
-        {"spp", 1},
-        {"relief", "displacement"},
-        {"dicing_max_triangles", 2000}}},
-      {"camera", {{"position", {0, 2, 3}}, {"look_at", {0, 0, 0}}}},
-      {"materials",
-       {{"floor",
-         {{"type", "diffuse"},
-          {"relief", {{"height", {{"type", "noise"}, {"frequency", 8}}}, {"scale", 0.05}}}}}}},
-      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}}})},
-      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})}};
+  const json scene = noiseReliefPlaneScene({{"width", 48},
+                                            {"height", 48},
+                                            {"spp", 1},
+                                            {"relief", "displacement"},
+                                            {"dicing_max_triangles", 2000}});
   const std::string file = writeSceneFile(dir / "scene.json", scene);
   const ProcessResult r =
       runRelief({"render", file, "-o", (dir / "out.exr").string(), "--quiet"}, 120);

@@ -25,25 +25,6 @@ std::string rowOf(const std::string& name) {
   return "| `" + name + "` |";
 }
 
-// Sets an environment variable for one scope (the relief child inherits it).
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const std::string& value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    setenv(name, value.c_str(), 1);
-  }
-  ~ScopedEnv() {
-    if (old_)
-      setenv(name_, old_->c_str(), 1);
-    else
-      unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
-
 TEST(PluginDoc, FormatsEveryGroupAndTheExample) {
   static const ParamDoc own[] = {{"color", "colour", "0.5", "albedo | clamped"}};
   static const ParamDoc shared[] = {{"leak_guard", "bool", "true", "no leaks"}};

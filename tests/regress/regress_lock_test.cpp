@@ -13,12 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string hostName() {
-  char name[256] = {};
-  gethostname(name, sizeof name - 1);
-  return name;
-}
-
 // The pid of a process that has exited and been reaped.
 pid_t deadPid() {
   const pid_t pid = fork();

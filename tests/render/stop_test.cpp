@@ -17,17 +17,7 @@ using test::TempDir;
 
 class RendererStop : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
-  }
-  void TearDown() override {
-    clearStopRequest();
-    if (oldCache_.empty())
-      unsetenv("XDG_CACHE_HOME");
-    else
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-  }
+  void TearDown() override { clearStopRequest(); }
   Scene load(const std::string& relief) {
     json j = test::bumpyBallScene(32, 24, 1, "path", 0.05);
     j["render"]["relief"] = relief;
@@ -48,7 +38,7 @@ class RendererStop : public ::testing::Test {
     return "";
   }
   TempDir dir_{"relief-renderer-stop"};
-  std::string oldCache_;
+  test::ScopedEnv cacheHome_{"XDG_CACHE_HOME", (dir_ / "cache").string()};
 };
 
 TEST_F(RendererStop, DicingStopsWithInterrupted) {

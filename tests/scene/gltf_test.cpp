@@ -17,6 +17,7 @@
 
 #include "core/error.h"
 #include "scene/gltf_loader.h"
+#include "support/cli_helpers.h"
 
 namespace relief {
 namespace {
@@ -74,17 +75,7 @@ class ModelBuilder {
   tinygltf::Model model;
 
   int addView(const void* bytes, size_t size, int target = 0) {
-    std::vector<unsigned char>& data = model.buffers[0].data;
-    while (data.size() % 4) data.push_back(0);
-    tinygltf::BufferView view;
-    view.buffer = 0;
-    view.byteOffset = data.size();
-    view.byteLength = size;
-    view.target = target;
-    data.insert(data.end(), static_cast<const unsigned char*>(bytes),
-                static_cast<const unsigned char*>(bytes) + size);
-    model.bufferViews.push_back(view);
-    return int(model.bufferViews.size() - 1);
+    return test::appendGltfView(model, bytes, size, target);
   }
   template <class T>
   int addAccessor(const std::vector<T>& values, int componentType, int type, size_t components) {

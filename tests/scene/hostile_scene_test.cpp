@@ -15,16 +15,6 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-json validScene() {
-  return {
-      {"render", {{"width", 16}, {"height", 16}, {"spp", 1}}},
-      {"camera", {{"position", {0, 2, 4}}, {"look_at", {0, 0, 0}}}},
-      {"materials", {{"floor", {{"type", "diffuse"}, {"color", 0.5}}}}},
-      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}, {"intensity", 10}}})},
-      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})},
-  };
-}
-
 std::string nestedArrays(size_t depth, const std::string& inner = "0.5") {
   return std::string(depth, '[') + inner + std::string(depth, ']');
 }
@@ -42,7 +32,7 @@ class HostileScene : public ::testing::Test {
     return renderText(scene.dump(), std::move(extra));
   }
   ProcessResult renderEdited(const std::function<void(json&)>& edit) {
-    json scene = validScene();
+    json scene = smallValidScene();
     edit(scene);
     return renderScene(scene);
   }
@@ -65,7 +55,7 @@ class HostileScene : public ::testing::Test {
 // ---- nesting -------------------------------------------------------------------------------
 
 TEST_F(HostileScene, DeeplyNestedColourIsRefused) {
-  std::string text = validScene().dump();
+  std::string text = smallValidScene().dump();
   const std::string key = "\"color\":0.5";
   ASSERT_NE(text.find(key), std::string::npos);
   text.replace(text.find(key), key.size(), "\"color\":" + nestedArrays(100000));
@@ -73,7 +63,7 @@ TEST_F(HostileScene, DeeplyNestedColourIsRefused) {
 }
 
 TEST_F(HostileScene, DeeplyNestedPositionIsRefused) {
-  std::string text = validScene().dump();
+  std::string text = smallValidScene().dump();
   const std::string key = "\"size\":4";
   ASSERT_NE(text.find(key), std::string::npos);
   text.replace(text.find(key), key.size(), "\"size\":4,\"position\":" + nestedArrays(100000, "0"));
@@ -82,7 +72,7 @@ TEST_F(HostileScene, DeeplyNestedPositionIsRefused) {
 
 TEST_F(HostileScene, NestingInsideStringsDoesNotCount) {
   // Brackets inside a string (escaped quotes too) are text, not nesting.
-  json scene = validScene();
+  json scene = smallValidScene();
   scene["comment"] = "\\\"" + nestedArrays(1000, "x");
   const ProcessResult r = renderScene(scene);
   EXPECT_EQ(r.exitCode, 0) << r.describe().substr(0, 400);
@@ -94,7 +84,7 @@ TEST_F(HostileScene, WrapperMaterialsNested20000DeepInlineAreRefused) {
   const std::string open = "{\"type\":\"bump\",\"height\":{\"type\":\"noise\"},\"material\":";
   for (int i = 0; i < 20000; ++i) text += open;
   text += "{\"type\":\"diffuse\"}" + std::string(20000, '}');
-  json scene = validScene();
+  json scene = smallValidScene();
   scene["objects"][0]["material"] = "PLACEHOLDER";
   std::string sceneText = scene.dump();
   sceneText.replace(sceneText.find("\"PLACEHOLDER\""), 13, text);
@@ -103,7 +93,7 @@ TEST_F(HostileScene, WrapperMaterialsNested20000DeepInlineAreRefused) {
 
 TEST_F(HostileScene, WrapperMaterialsChained20000DeepByNameAreRefused) {
   // m0 wraps m1, which wraps m2, ... : shallow JSON, deep material recursion.
-  json scene = validScene();
+  json scene = smallValidScene();
   const int depth = 20000;
   for (int i = 0; i < depth; ++i)
     scene["materials"]["m" + std::to_string(i)] = {{"type", "bump"},
@@ -115,7 +105,7 @@ TEST_F(HostileScene, WrapperMaterialsChained20000DeepByNameAreRefused) {
 }
 
 TEST_F(HostileScene, WrapperMaterialsWithinTheLimitRender) {
-  json scene = validScene();
+  json scene = smallValidScene();
   for (int i = 0; i < 30; ++i)
     scene["materials"]["m" + std::to_string(i)] = {{"type", "bump"},
                                                    {"height", {{"type", "noise"}}},
@@ -247,7 +237,7 @@ TEST_F(HostileScene, UnknownKeysAnywhereAreWarnedWithTheNearestKnownKey) {
 }
 
 TEST_F(HostileScene, KnownKeysOfEveryLightAndShapeAreNotWarned) {
-  json scene = validScene();
+  json scene = smallValidScene();
   scene["render"] = {{"width", 16},
                      {"height", 16},
                      {"spp", 1},

@@ -97,19 +97,6 @@ Agreement agreementOf(const std::vector<Sample>& samples) {
 
 class MeshNormalMapTest : public ::testing::Test {
  protected:
-  // Normal maps are baked into the cache folder: keep them in our scratch folder.
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", cache_.path().c_str(), 1);
-  }
-  void TearDown() override {
-    if (oldCache_.empty()) {
-      unsetenv("XDG_CACHE_HOME");
-    } else {
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-    }
-  }
-
   Scene load(const json& scene, ReliefMethod method) {
     SceneOverrides ov;
     ov.relief = method;
@@ -169,7 +156,8 @@ class MeshNormalMapTest : public ::testing::Test {
 
   TempDir dir_{"relief-mesh-normal-map"};
   TempDir cache_{"relief-cache"};
-  std::string oldCache_;
+  // Normal maps are baked into the cache folder: keep them in our scratch folder.
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", cache_.path().string()};
 };
 
 const json kSphere = {{"type", "sphere"}, {"radius", 1}, {"segments", 64}, {"rings", 32}};

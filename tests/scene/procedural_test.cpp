@@ -8,9 +8,12 @@
 #include <map>
 
 #include "core/error.h"
+#include "support/cli_helpers.h"
 
 namespace relief {
 namespace {
+
+using test::inputErrorOf;
 
 // ∂P/∂u of one triangle from its positions and UVs (the slides' 2×2 solve).
 glm::dvec3 triangleDpdu(const Mesh& mesh, size_t t) {
@@ -27,15 +30,6 @@ glm::dvec3 triangleNormal(const Mesh& mesh, size_t t) {
   const glm::dvec3 p0(mesh.positions[tri[0]]);
   return glm::cross(glm::dvec3(mesh.positions[tri[1]]) - p0,
                     glm::dvec3(mesh.positions[tri[2]]) - p0);
-}
-
-std::string messageOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
 }
 
 TEST(Plane, CountsNormalsUvsAndDerivatives) {
@@ -90,7 +84,7 @@ TEST(Plane, RejectsBadParameters) {
         nlohmann::json{{"subdivisions", 0}}, nlohmann::json{{"subdivisions", 4097}},
         nlohmann::json{{"subdivisions", 2.5}}, nlohmann::json{{"uv_scale", "big"}},
         nlohmann::json{{"size", {1.0, 2.0, 3.0}}}}) {
-    const std::string message = messageOf([&] { makePlane(spec, "scene.json: shapes[2]"); });
+    const std::string message = inputErrorOf([&] { makePlane(spec, "scene.json: shapes[2]"); });
     EXPECT_NE(message.find("scene.json: shapes[2]"), std::string::npos) << spec << ": " << message;
   }
 }
@@ -173,7 +167,7 @@ TEST(Sphere, RejectsBadParameters) {
        {nlohmann::json{{"radius", 0}}, nlohmann::json{{"radius", -2}},
         nlohmann::json{{"segments", 2}}, nlohmann::json{{"segments", 5000}},
         nlohmann::json{{"rings", 1}}, nlohmann::json{{"rings", "many"}}}) {
-    const std::string message = messageOf([&] { makeSphere(spec, "scene.json: shapes[0]"); });
+    const std::string message = inputErrorOf([&] { makeSphere(spec, "scene.json: shapes[0]"); });
     EXPECT_NE(message.find("scene.json: shapes[0]"), std::string::npos) << spec << ": " << message;
   }
 }

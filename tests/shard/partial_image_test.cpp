@@ -18,6 +18,8 @@
 namespace relief {
 namespace {
 
+using test::inputErrorOf;
+
 using test::bitIdentical;
 
 // Two-pass mean and M2: the reference the streaming formulas must match.
@@ -272,15 +274,6 @@ TEST(MergeParts, CropsTimesSampleRanges) {
                 0);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(MergeParts, MissingPiecesAreListedAsRectangles) {
   Parts parts;
   // Four tiles with the bottom-left one missing, and the top-right split into samples with
@@ -289,7 +282,7 @@ TEST(MergeParts, MissingPiecesAreListedAsRectangles) {
   parts.add("tr0.exr", {3, 0, kW, 2}, {0, 1});
   parts.add("tr2.exr", {3, 0, kW, 2}, {4, kSpp});
   parts.add("br.exr", {3, 2, kW, kH}, {0, kSpp});
-  const std::string err = errorOf([&] { parts.merge(); });
+  const std::string err = inputErrorOf([&] { parts.merge(); });
   EXPECT_NE(err.find("missing: crop 3,0,7,2 samples 1:4; crop 0,2,3,5 samples 0:6"),
             std::string::npos)
       << err;
@@ -310,7 +303,7 @@ TEST(MergeParts, OverlapsAndOtherRendersAreRefusedNamingTheFiles) {
     Parts parts;
     parts.add("a.exr", {0, 0, kW, kH}, {0, 3});
     parts.add("b.exr", {2, 1, 5, 4}, {2, kSpp});
-    const std::string err = errorOf([&] { parts.merge(); });
+    const std::string err = inputErrorOf([&] { parts.merge(); });
     EXPECT_NE(err.find("a.exr and b.exr overlap: both hold samples 2:3 of the pixels 2,1,5,4"),
               std::string::npos)
         << err;
@@ -321,7 +314,7 @@ TEST(MergeParts, OverlapsAndOtherRendersAreRefusedNamingTheFiles) {
     parts.add("b.exr", {0, 2, kW, kH}, {0, kSpp});
     parts.images[1].metadata[kMetaSeed] = parts.info[1].header.metadata[kMetaSeed] = "99";
     parts.info[1].fingerprint = "fedcba9876543210";
-    const std::string err = errorOf([&] { parts.merge(); });
+    const std::string err = inputErrorOf([&] { parts.merge(); });
     EXPECT_NE(err.find("b.exr and a.exr are parts of different renders (relief:seed 99 vs 0)"),
               std::string::npos)
         << err;
@@ -329,14 +322,14 @@ TEST(MergeParts, OverlapsAndOtherRendersAreRefusedNamingTheFiles) {
   {
     Image header = filmImage({0, 0, 3, 3}, {0, kSpp});
     header.metadata[kMetaCrop] = "0,0,4,3";  // not what its pixels are
-    EXPECT_NE(errorOf([&] { describePart("liar.exr", header); }).find("liar.exr: its pixels"),
+    EXPECT_NE(inputErrorOf([&] { describePart("liar.exr", header); }).find("liar.exr: its pixels"),
               std::string::npos);
     header.metadata.erase(kMetaFingerprint);
-    EXPECT_NE(errorOf([&] {
+    EXPECT_NE(inputErrorOf([&] {
                 describePart("plain.exr", header);
               }).find("plain.exr: not a relief render part"),
               std::string::npos);
-    EXPECT_NE(errorOf([&] { describePart("a.png", header); }).find("a.png: not an EXR"),
+    EXPECT_NE(inputErrorOf([&] { describePart("a.png", header); }).find("a.png: not an EXR"),
               std::string::npos);
   }
   {
@@ -344,13 +337,14 @@ TEST(MergeParts, OverlapsAndOtherRendersAreRefusedNamingTheFiles) {
     for (const std::string& dropped : {"R", "G", "B"}) {
       Image header = filmImage({0, 0, kW, kH}, {0, kSpp});
       header.channels.erase(std::find(header.channels.begin(), header.channels.end(), dropped));
-      const std::string err = errorOf([&] { describePart("grey.exr", header); });
+      const std::string err = inputErrorOf([&] { describePart("grey.exr", header); });
       EXPECT_NE(err.find("grey.exr: no " + dropped + " channel"), std::string::npos) << err;
     }
     Image header = filmImage({0, 0, kW, kH}, {0, kSpp});
     header.channels.clear();
-    EXPECT_NE(errorOf([&] { describePart("empty.exr", header); }).find("empty.exr: no R channel"),
-              std::string::npos);
+    EXPECT_NE(
+        inputErrorOf([&] { describePart("empty.exr", header); }).find("empty.exr: no R channel"),
+        std::string::npos);
   }
 }
 

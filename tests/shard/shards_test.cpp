@@ -15,15 +15,6 @@
 namespace relief::test {
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
 TEST(Shards, ParseOwnAndTag) {
   const Shard s = parseShard("1/4");
   EXPECT_EQ(s.index, 1);
@@ -35,7 +26,7 @@ TEST(Shards, ParseOwnAndTag) {
   EXPECT_FALSE(s.owns(4));
   EXPECT_FALSE(Shard{}.active());
   for (const char* bad : {"4/4", "1/0", "-1/2", "x", "1/2/3", ""})
-    EXPECT_NE(errorOf([&] { parseShard(bad, "--tile"); }).find("--tile: expected I/N"),
+    EXPECT_NE(inputErrorOf([&] { parseShard(bad, "--tile"); }).find("--tile: expected I/N"),
               std::string::npos)
         << bad;
 }
@@ -46,11 +37,11 @@ TEST(Shards, DoneMarkersTellWhatIsLeft) {
   EXPECT_EQ(missingShards(d, 3), (std::vector<int>{0, 1, 2}));
   markShardDone(d, Shard{1, 3, true});
   EXPECT_EQ(missingShards(d, 3), (std::vector<int>{0, 2}));
-  EXPECT_NE(errorOf([&] { requireShardsDone(d, 3); }).find("shards not finished: 0, 2 of 3"),
+  EXPECT_NE(inputErrorOf([&] { requireShardsDone(d, 3); }).find("shards not finished: 0, 2 of 3"),
             std::string::npos);
   EXPECT_EQ(shardCountIn(d, "relief study"), 3);
   EXPECT_NO_THROW(checkNoOtherSplit(d, 3));
-  EXPECT_NE(errorOf([&] { checkNoOtherSplit(d, 4); }).find("a split into 3, not 4"),
+  EXPECT_NE(inputErrorOf([&] { checkNoOtherSplit(d, 4); }).find("a split into 3, not 4"),
             std::string::npos);
   markShardDone(d, Shard{0, 3, true});
   markShardDone(d, Shard{2, 3, true});
@@ -102,18 +93,20 @@ TEST(TiledRender, BadRequestsFailBeforeAnythingIsSubmitted) {
   TiledRenderOptions tiled;
   tiled.slurm.enabled = true;
   tiled.tiles = 0;
-  EXPECT_NE(errorOf([&] { submitTiledRender(render, tiled); }).find("--tiles must be at least 1"),
-            std::string::npos);
+  EXPECT_NE(
+      inputErrorOf([&] { submitTiledRender(render, tiled); }).find("--tiles must be at least 1"),
+      std::string::npos);
   tiled.tiles = 25;  // 24 rows
-  EXPECT_NE(errorOf([&] { submitTiledRender(render, tiled); }).find("more bands than"),
+  EXPECT_NE(inputErrorOf([&] { submitTiledRender(render, tiled); }).find("more bands than"),
             std::string::npos);
   tiled.tiles = 2;
   render.crop = "0,0,4,4";
-  EXPECT_NE(errorOf([&] { submitTiledRender(render, tiled); }).find("--slurm splits the image"),
-            std::string::npos);
+  EXPECT_NE(
+      inputErrorOf([&] { submitTiledRender(render, tiled); }).find("--slurm splits the image"),
+      std::string::npos);
   render.crop.clear();
   render.output = (dir / "big.png").string();
-  EXPECT_NE(errorOf([&] { submitTiledRender(render, tiled); }).find("written as .exr"),
+  EXPECT_NE(inputErrorOf([&] { submitTiledRender(render, tiled); }).find("written as .exr"),
             std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir / "big.png.parts"));
 }

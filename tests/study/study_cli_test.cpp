@@ -29,17 +29,7 @@ using Csv = CsvTable;
 
 class StudyCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
-    writeSceneFile(dir_ / "ball.json", ballScene());
-  }
-  void TearDown() override {
-    if (oldCache_.empty())
-      unsetenv("XDG_CACHE_HOME");
-    else
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-  }
+  void SetUp() override { writeSceneFile(dir_ / "ball.json", ballScene()); }
   std::string writeStudy(const std::string& name, const json& axes, int refSpp = 4) {
     return writeSceneFile(dir_ / name, {{"name", "tiny"},
                                         {"scene", "ball.json"},
@@ -47,7 +37,7 @@ class StudyCli : public ::testing::Test {
                                         {"axes", axes}});
   }
   TempDir dir_{"relief-study"};
-  std::string oldCache_;
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", (dir_ / "cache").string()};
 };
 
 const json kTinyAxes = {{"method", {"bump", "displacement"}}, {"amplitude", {1, 3}}};

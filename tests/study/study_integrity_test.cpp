@@ -22,24 +22,10 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-std::string hostName() {
-  char name[256] = {};
-  gethostname(name, sizeof name - 1);
-  return name;
-}
-
 class StudyIntegrity : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
     writeSceneFile(dir_ / "ball.json", bumpyBallScene(64, 48, 2, "path", 0.06));
-  }
-  void TearDown() override {
-    if (oldCache_.empty())
-      unsetenv("XDG_CACHE_HOME");
-    else
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
   }
   std::string writeStudy(const std::string& name, const json& axes) {
     return writeSceneFile(dir_ / name, {{"name", "tiny"},
@@ -63,7 +49,7 @@ class StudyIntegrity : public ::testing::Test {
     return false;
   }
   TempDir dir_{"relief-study-integrity"};
-  std::string oldCache_;
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", (dir_ / "cache").string()};
 };
 
 TEST_F(StudyIntegrity, ASecondStudyOnAFolderInUseExitsTwoNamingTheHolder) {

@@ -23,17 +23,9 @@ namespace fs = std::filesystem;
 class StudyRunner : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
     writeSceneFile(dir_ / "ball.json", bumpyBallScene(64, 48, 2, "path", 0.06));
   }
-  void TearDown() override {
-    clearStopRequest();
-    if (oldCache_.empty())
-      unsetenv("XDG_CACHE_HOME");
-    else
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-  }
+  void TearDown() override { clearStopRequest(); }
   StudyPlan plan(const json& axes, const std::string& name = "tiny.json", int refSpp = 4) {
     const std::string path =
         writeSceneFile(dir_ / name, {{"name", "tiny"},
@@ -50,7 +42,7 @@ class StudyRunner : public ::testing::Test {
     return o;
   }
   TempDir dir_{"relief-study-runner"};
-  std::string oldCache_;
+  ScopedEnv cacheHome_{"XDG_CACHE_HOME", (dir_ / "cache").string()};
 };
 
 const json kAxes = {{"method", {"bump", "none"}}, {"amplitude", {1, 3}}};

@@ -14,11 +14,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <thread>
+
+#include "core/error.h"
 
 namespace relief::test {
 
@@ -122,8 +125,35 @@ const std::set<std::string>& studyTimingColumns() {
   return columns;
 }
 
+ScopedEnv::ScopedEnv(const char* name, const std::string& value) : name_(name) {
+  if (const char* old = std::getenv(name)) old_ = old;
+  setenv(name, value.c_str(), 1);
+}
+
+ScopedEnv::~ScopedEnv() {
+  if (old_)
+    setenv(name_, old_->c_str(), 1);
+  else
+    unsetenv(name_);
+}
+
 std::string sourcePath(const std::string& relative) {
   return std::string(RELIEF_SOURCE_DIR) + "/" + relative;
+}
+
+std::string hostName() {
+  char name[256] = {};
+  gethostname(name, sizeof name - 1);
+  return name;
+}
+
+std::string inputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "(no InputError)";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -248,6 +278,21 @@ ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeco
   return process.wait(timeoutSeconds);
 }
 
+std::vector<std::string> smallDefaultRenderArgs(const std::string& out,
+                                                const std::vector<std::string>& extra) {
+  std::vector<std::string> args = {
+      "render", sourcePath("scenes/default.json"), "-o", out, "--res", "48x32", "--spp", "4",
+      "--quiet"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+bool renderSmallDefault(const std::string& out, const std::vector<std::string>& extra) {
+  const ProcessResult r = runRelief(smallDefaultRenderArgs(out, extra));
+  EXPECT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  return r.exited && r.exitCode == 0;
+}
+
 ProcessResult runReliefWithFileSizeLimit(const std::vector<std::string>& args, long long bytes,
                                          double timeoutSeconds) {
   ReliefProcess process(args, bytes);
@@ -259,27 +304,25 @@ ProcessResult runReliefWithFileSizeLimit(const std::vector<std::string>& args, l
 
 namespace {
 
-int appendView(tinygltf::Model& model, const void* bytes, size_t size, int target) {
-  std::vector<unsigned char>& data = model.buffers[0].data;
-  while (data.size() % 4) data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = data.size();
-  view.byteLength = size;
-  view.target = target;
-  const auto* p = static_cast<const unsigned char*>(bytes);
-  data.insert(data.end(), p, p + size);
-  model.bufferViews.push_back(view);
-  return int(model.bufferViews.size() - 1);
+// An accessor of float vectors (`type`: TINYGLTF_TYPE_VEC2, VEC3) over a new view of `values`.
+template <class Vec>
+tinygltf::Accessor floatAccessor(tinygltf::Model& model, const std::vector<Vec>& values, int type) {
+  tinygltf::Accessor accessor;
+  accessor.bufferView = appendGltfView(model, values.data(), values.size() * sizeof(Vec),
+                                       TINYGLTF_TARGET_ARRAY_BUFFER);
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.type = type;
+  accessor.count = values.size();
+  return accessor;
+}
+
+int appendAccessor(tinygltf::Model& model, const tinygltf::Accessor& accessor) {
+  model.accessors.push_back(accessor);
+  return int(model.accessors.size() - 1);
 }
 
 int appendVec3Accessor(tinygltf::Model& model, const std::vector<glm::vec3>& values) {
-  tinygltf::Accessor accessor;
-  accessor.bufferView = appendView(model, values.data(), values.size() * sizeof(glm::vec3),
-                                   TINYGLTF_TARGET_ARRAY_BUFFER);
-  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  accessor.type = TINYGLTF_TYPE_VEC3;
-  accessor.count = values.size();
+  tinygltf::Accessor accessor = floatAccessor(model, values, TINYGLTF_TYPE_VEC3);
   // glTF wants min/max on POSITION; they are left out when a value is not finite, because
   // JSON cannot spell NaN and the point of such a file is to reach the mesh validation.
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
@@ -293,22 +336,28 @@ int appendVec3Accessor(tinygltf::Model& model, const std::vector<glm::vec3>& val
     accessor.minValues = {lo.x, lo.y, lo.z};
     accessor.maxValues = {hi.x, hi.y, hi.z};
   }
-  model.accessors.push_back(accessor);
-  return int(model.accessors.size() - 1);
+  return appendAccessor(model, accessor);
 }
 
 int appendVec2Accessor(tinygltf::Model& model, const std::vector<glm::vec2>& values) {
-  tinygltf::Accessor accessor;
-  accessor.bufferView = appendView(model, values.data(), values.size() * sizeof(glm::vec2),
-                                   TINYGLTF_TARGET_ARRAY_BUFFER);
-  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  accessor.type = TINYGLTF_TYPE_VEC2;
-  accessor.count = values.size();
-  model.accessors.push_back(accessor);
-  return int(model.accessors.size() - 1);
+  return appendAccessor(model, floatAccessor(model, values, TINYGLTF_TYPE_VEC2));
 }
 
 }  // namespace
+
+int appendGltfView(tinygltf::Model& model, const void* bytes, size_t size, int target) {
+  std::vector<unsigned char>& data = model.buffers[0].data;
+  while (data.size() % 4) data.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = data.size();
+  view.byteLength = size;
+  view.target = target;
+  const auto* p = static_cast<const unsigned char*>(bytes);
+  data.insert(data.end(), p, p + size);
+  model.bufferViews.push_back(view);
+  return int(model.bufferViews.size() - 1);
+}
 
 void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   tinygltf::Model model;
@@ -324,8 +373,8 @@ void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   if (!mesh.uvs.empty()) primitive.attributes["TEXCOORD_0"] = appendVec2Accessor(model, mesh.uvs);
   tinygltf::Accessor indices;
   indices.bufferView =
-      appendView(model, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),
-                 TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+      appendGltfView(model, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t),
+                     TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
   indices.type = TINYGLTF_TYPE_SCALAR;
   indices.count = mesh.indices.size();
@@ -380,6 +429,29 @@ GltfMeshData cubeMesh(float halfSize) {
 
 // ---------------------------------------------------------------------------------------
 // Rendering through the C++ API.
+
+nlohmann::json noiseReliefPlaneScene(const nlohmann::json& render) {
+  using nlohmann::json;
+  return {{"render", render},
+          {"camera", {{"position", {0, 2, 3}}, {"look_at", {0, 0, 0}}}},
+          {"materials",
+           {{"floor",
+             {{"type", "diffuse"},
+              {"relief", {{"height", {{"type", "noise"}, {"frequency", 8}}}, {"scale", 0.05}}}}}}},
+          {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}}})},
+          {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})}};
+}
+
+nlohmann::json smallValidScene() {
+  using nlohmann::json;
+  return {
+      {"render", {{"width", 16}, {"height", 16}, {"spp", 1}}},
+      {"camera", {{"position", {0, 2, 4}}, {"look_at", {0, 0, 0}}}},
+      {"materials", {{"floor", {{"type", "diffuse"}, {"color", 0.5}}}}},
+      {"lights", json::array({{{"type", "point"}, {"position", {0, 3, 0}}, {"intensity", 10}}})},
+      {"objects", json::array({{{"type", "plane"}, {"size", 4}, {"material", "floor"}}})},
+  };
+}
 
 nlohmann::json bumpyBallScene(int width, int height, int spp, const std::string& integrator,
                               double reliefScale) {

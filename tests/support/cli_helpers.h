@@ -6,9 +6,11 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <functional>
 #include <glm/glm.hpp>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,6 +18,10 @@
 #include "image/image.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
+
+namespace tinygltf {
+class Model;
+}
 
 namespace relief::test {
 
@@ -40,6 +46,21 @@ class TempDir {
   std::filesystem::path path_;
 };
 
+// Sets an environment variable for one scope (a relief child started meanwhile inherits it),
+// then restores it, or unsets it when it was not set. As a fixture's member after its TempDir,
+// XDG_CACHE_HOME this way keeps baked normal maps in the test's scratch folder.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
 void writeTextFile(const std::filesystem::path& file, const std::string& text);
 // The whole file as bytes; empty when it cannot be read (use exists() to tell apart).
 std::string readFileBytes(const std::filesystem::path& file);
@@ -47,6 +68,10 @@ std::string readFileBytes(const std::filesystem::path& file);
 std::string writeSceneFile(const std::filesystem::path& file, const nlohmann::json& scene);
 // RELIEF_SOURCE_DIR + "/" + relative, e.g. sourcePath("scenes/default.json").
 std::string sourcePath(const std::string& relative);
+// This machine's name, as relief writes it into the lock files it holds.
+std::string hostName();
+// The message of the InputError that f() throws, "(no InputError)" when it throws none.
+std::string inputErrorOf(const std::function<void()>& f);
 
 // A CSV file as relief writes them (a header line, comma-separated cells, no quoting).
 struct CsvTable {
@@ -109,6 +134,12 @@ class ReliefProcess {
 
 // Runs `relief args...` to completion (killed after timeoutSeconds).
 ProcessResult runRelief(const std::vector<std::string>& args, double timeoutSeconds = 60);
+// The small render the determinism and merge tests repeat and split: `relief render
+// scenes/default.json -o out --res 48x32 --spp 4 --quiet` followed by `extra`.
+std::vector<std::string> smallDefaultRenderArgs(const std::string& out,
+                                                const std::vector<std::string>& extra = {});
+// Runs it; fails the calling test unless relief exits 0, and returns whether it did.
+bool renderSmallDefault(const std::string& out, const std::vector<std::string>& extra = {});
 // The same on a "full disk": no file may grow beyond `bytes` (see ReliefProcess).
 ProcessResult runReliefWithFileSizeLimit(const std::vector<std::string>& args, long long bytes,
                                          double timeoutSeconds = 60);
@@ -129,6 +160,10 @@ struct GltfMeshData {
 // (gtest ADD_FAILURE) when tinygltf cannot write it.
 void writeGltf(const std::filesystem::path& file, const GltfMeshData& mesh, bool binary);
 
+// Appends `size` bytes to buffer 0 of `model` (after padding it to 4 bytes) as a new buffer view
+// with `target`; returns the view's index.
+int appendGltfView(tinygltf::Model& model, const void* bytes, size_t size, int target = 0);
+
 // An axis-aligned cube of half-size `halfSize` around the origin: 24 vertices (flat normals
 // per face), 12 outward-facing triangles.
 GltfMeshData cubeMesh(float halfSize = 0.5f);
@@ -140,6 +175,12 @@ GltfMeshData cubeMesh(float halfSize = 0.5f);
 // the ball carries procedural bumps of that height (scene units); 0 leaves it smooth.
 nlohmann::json bumpyBallScene(int width, int height, int spp, const std::string& integrator,
                               double reliefScale);
+// The dicing tests' scene: a 4 × 4 plane under a point light, seen from (0, 2, 3), its diffuse
+// material given noise relief (frequency 8, scale 0.05); `render` is the whole render block.
+nlohmann::json noiseReliefPlaneScene(const nlohmann::json& render);
+// A scene that renders (16×16, 1 spp: a grey plane under a point light), for tests that break
+// one thing in it.
+nlohmann::json smallValidScene();
 
 struct RenderResult {
   Image image;
