@@ -51,6 +51,12 @@ void Integrator::recordFirstHit(const SurfaceInfo& s, RadianceSample* out) {
   out->albedo = s.bsdf ? s.bsdf->albedo() : Color(0);
 }
 
+void Integrator::dropNonFinite(RadianceSample* out, RayCounts& counts) {
+  if (isFinite(out->L)) return;
+  ++counts.nonFinite;
+  out->L = Color(0);
+}
+
 bool Integrator::visible(const SurfaceInfo& s, const glm::vec3& wi, float dist,
                          RayCounts& counts) const {
   ++counts.shadow;

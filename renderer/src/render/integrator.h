@@ -58,6 +58,8 @@ class Integrator {
   bool visible(const SurfaceInfo& s, const glm::vec3& wi, float dist, RayCounts& counts) const;
   // Coverage, depth, normal and albedo AOVs from the camera ray's hit.
   static void recordFirstHit(const SurfaceInfo& s, RadianceSample* out);
+  // A radiance that is NaN or infinite becomes 0, counted so failures stay visible in --stats.
+  static void dropNonFinite(RadianceSample* out, RayCounts& counts);
 
   const RenderContext& ctx_;
 };

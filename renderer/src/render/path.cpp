@@ -105,10 +105,7 @@ class PathIntegrator final : public Integrator {
         beta /= 1 - q;
       }
     }
-    if (!isFinite(out.L)) {  // counted, so failures stay visible in --stats
-      ++counts.nonFinite;
-      out.L = Color(0);
-    }
+    dropNonFinite(&out, counts);
     return out;
   }
 };

@@ -51,10 +51,7 @@ class WhittedIntegrator final : public Integrator {
       if (isBlack(beta) || !isFinite(beta)) break;
       ray = spawn(s, ray, bs.wi, 0.0f);
     }
-    if (!isFinite(out.L)) {  // counted, so failures stay visible in --stats
-      ++counts.nonFinite;
-      out.L = Color(0);
-    }
+    dropNonFinite(&out, counts);
     return out;
   }
 };
