@@ -18,6 +18,8 @@
 namespace relief {
 namespace {
 
+using test::inputErrorOf;
+
 using test::bitIdentical;
 using test::inputErrorOf;
 
