@@ -156,15 +156,6 @@ std::string hostName() {
   return name;
 }
 
-std::string inputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
-}
-
 // ---------------------------------------------------------------------------------------
 // Running the relief binary.
 

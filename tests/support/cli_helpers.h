@@ -72,8 +72,6 @@ std::string writeSceneFile(const std::filesystem::path& file, const nlohmann::js
 std::string sourcePath(const std::string& relative);
 // This machine's name, as relief writes it into the lock files it holds.
 std::string hostName();
-// The message of the InputError that f() throws, "(no InputError)" when it throws none.
-std::string inputErrorOf(const std::function<void()>& f);
 
 // A CSV file as relief writes them (a header line, comma-separated cells, no quoting).
 struct CsvTable {
