@@ -314,4 +314,18 @@ Image colorBar(int w, int h, float vmax) {
   return bar;
 }
 
+std::vector<uint8_t> mismatchClasses(const Image& reference, const Image& test) {
+  std::vector<uint8_t> classes = geometricMismatch(reference, test);
+  const int ar = reference.channelIndex("A"), at = test.channelIndex("A");
+  for (int y = 0; y < reference.height; ++y)
+    for (int x = 0; x < reference.width; ++x) {
+      uint8_t& c = classes[size_t(y) * reference.width + x];
+      if (!c) continue;
+      const bool r = ar < 0 || reference.at(x, y, ar) >= 0.5f;
+      const bool t = at < 0 || test.at(x, y, at) >= 0.5f;
+      c = r == t ? 3 : r ? 1 : 2;
+    }
+  return classes;
+}
+
 }  // namespace relief

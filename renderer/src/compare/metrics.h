@@ -67,6 +67,10 @@ std::vector<uint8_t> coverageBoundary(const Image& image);
 // difference alone.
 std::vector<uint8_t> geometricMismatch(const Image& reference, const Image& test);
 
+// Per pixel: 0 no geometric mismatch, else 1 seen in the reference only, 2 in the test only,
+// 3 both see a surface but not the same one (the colours of compare.png's mismatch row).
+std::vector<uint8_t> mismatchClasses(const Image& reference, const Image& test);
+
 // The interior mask compareImages measures interiorRmse over (1 = interior).
 std::vector<uint8_t> interiorMask(const Image& reference, const Image& test, int silhouetteMargin);
 

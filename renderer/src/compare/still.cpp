@@ -50,11 +50,6 @@ OIIO::ImageBuf enlarged(const OIIO::ImageBuf& src, int factor) {
   return OIIO::ImageBufAlgo::resample(src, /*interpolate=*/false, roi);
 }
 
-bool covered(const Image& img, int x, int y) {
-  const int a = img.channelIndex("A");
-  return a < 0 || img.at(x, y, a) >= 0.5f;
-}
-
 }  // namespace
 
 void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& reference,
@@ -118,15 +113,15 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
     }
     // Silhouette overlay: the reference, dimmed, with this method's geometric mismatches.
     OIIO::ImageBuf overlay = toDisplay(reference, 0.55f);
-    const std::vector<uint8_t> mismatch = geometricMismatch(reference, *c.image);
+    const std::vector<uint8_t> mismatch = mismatchClasses(reference, *c.image);
+    const float colours[4][3] = {{0, 0, 0}, {1, 0, 0.85f}, {0, 0.9f, 1}, {1, 0.85f, 0}};
     int64_t differing = 0;
     for (int y = 0; y < reference.height; ++y)
       for (int x = 0; x < reference.width; ++x) {
-        if (!mismatch[size_t(y) * reference.width + x]) continue;
+        const uint8_t m = mismatch[size_t(y) * reference.width + x];
+        if (!m) continue;
         ++differing;
-        const bool r = covered(reference, x, y), t = covered(*c.image, x, y);
-        const float magenta[3] = {1, 0, 0.85f}, cyan[3] = {0, 0.9f, 1}, yellow[3] = {1, 0.85f, 0};
-        overlay.setpixel(x, y, r == t ? yellow : r ? magenta : cyan, 3);
+        overlay.setpixel(x, y, colours[m], 3);  // magenta, cyan, yellow
       }
     OIIO::ImageBufAlgo::paste(canvas, x0, row2, 0, 0, enlarged(overlay, zoom));
     text(x0 + 6, row2 + h + 18, std::to_string(differing) + " pixels differ", 15, grey);
