@@ -7,3 +7,9 @@ set(RELIEF_REPORT_FILES
   ${PROJECT_SOURCE_DIR}/share/report/page.html
   ${PROJECT_SOURCE_DIR}/share/report/report.css
   ${PROJECT_SOURCE_DIR}/share/report/report.js)
+# compare.html (`relief compare`, compare/compare_page.cpp): the same template, stylesheet and
+# script, and the viewer's markup and script on top.
+set(RELIEF_COMPARE_PAGE_FILES
+  ${RELIEF_REPORT_FILES}
+  ${PROJECT_SOURCE_DIR}/share/report/compare-viewer.html
+  ${PROJECT_SOURCE_DIR}/share/report/compare.js)

@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "compare/compare_page.h"
 #include "compare/flip.h"
+#include "compare/layered_exr.h"
 #include "compare/metrics.h"
 #include "compare/still.h"
 #include "core/atomic_file.h"
@@ -138,8 +140,9 @@ std::string runStem(const ComparePlan& plan, const std::string& name) {
 
 // Every file this comparison writes, none of which may be a file a scene reads.
 std::vector<std::string> outputFiles(const CompareJobOptions& options, const ComparePlan& plan) {
-  std::vector<std::string> outputs = {(fs::path(options.outDir) / "compare.json").string(),
-                                      (fs::path(options.outDir) / "compare.png").string()};
+  std::vector<std::string> outputs;
+  for (const char* file : {"compare.json", "compare.png", "compare.html", "compare.exr"})
+    outputs.push_back((fs::path(options.outDir) / file).string());
   for (const auto& run : plan.runs)
     for (const char* ext : {".exr", ".png"})
       outputs.push_back((fs::path(options.outDir) / (runStem(plan, run.name) + ext)).string());
@@ -211,16 +214,55 @@ nlohmann::json runJson(const MethodRun& run) {
   return j;
 }
 
-void writeCompareJson(const CompareJobOptions& options, const ComparePlan& plan,
-                      const std::vector<MethodRun>& runs) {
+const char* figuresKey(const ComparePlan& plan) {
+  return plan.variants ? "variants" : "methods";
+}
+
+nlohmann::json compareJson(const CompareJobOptions& options, const ComparePlan& plan,
+                           const std::vector<MethodRun>& runs) {
   const Image& reference = runs.front().image;
   nlohmann::json j;
   j["scene"] = options.scene.scene;
   j["reference"] = plan.referenceName;
   j["width"] = reference.width;
   j["height"] = reference.height;
-  for (const auto& run : runs) j[plan.variants ? "variants" : "methods"][run.name] = runJson(run);
-  writeFileAtomically((fs::path(options.outDir) / "compare.json").string(), j.dump(2) + "\n");
+  for (const auto& run : runs) j[figuresKey(plan)][run.name] = runJson(run);
+  return j;
+}
+
+std::string stillHeading(const CompareJobOptions& options, const std::vector<MethodRun>& runs) {
+  const Image& reference = runs.front().image;
+  return "relief compare: " + fs::path(options.scene.scene).filename().string() + ", " +
+         std::to_string(reference.width) + "x" + std::to_string(reference.height) + ", " +
+         std::to_string(runs.front().stats.spp) + " spp";
+}
+
+// compare.html: every run with its FLIP map and mismatch classes, and compare.json's figures.
+void writeComparePage(const CompareJobOptions& options, const ComparePlan& plan,
+                      const std::vector<MethodRun>& runs, const nlohmann::json& figures) {
+  const Image& reference = runs.front().image;
+  std::vector<std::vector<uint8_t>> mismatches(runs.size());
+  std::vector<PageRun> pageRuns;
+  for (size_t i = 0; i < runs.size(); ++i) {
+    PageRun r{runs[i].name, &runs[i].image, nullptr, nullptr};
+    if (i > 0) {
+      mismatches[i] = mismatchClasses(reference, runs[i].image);
+      r.flip = &runs[i].flip.map;
+      r.mismatch = &mismatches[i];
+    }
+    pageRuns.push_back(r);
+  }
+  writeFileAtomically(
+      (fs::path(options.outDir) / "compare.html").string(),
+      comparePage(stillHeading(options, runs), figures, figuresKey(plan), pageRuns));
+}
+
+// compare.exr: every run as a layer named by its file stem ("bump.R", ...).
+void writeCompareExr(const CompareJobOptions& options, const ComparePlan& plan,
+                     const std::vector<MethodRun>& runs) {
+  std::vector<ExrLayer> layers;
+  for (const auto& run : runs) layers.push_back({runStem(plan, run.name), &run.image});
+  writeLayeredExr(layers, (fs::path(options.outDir) / "compare.exr").string());
 }
 
 // The still: reference last, so the eye reads from the fakes to the truth.
@@ -246,11 +288,7 @@ void writeStill(const CompareJobOptions& options, const std::vector<MethodRun>& 
     c.image = &run.image;
     columns.push_back(c);
   }
-  const std::string heading =
-      "relief compare: " + fs::path(options.scene.scene).filename().string() + ", " +
-      std::to_string(reference.width) + "x" + std::to_string(reference.height) + ", " +
-      std::to_string(runs.front().stats.spp) + " spp";
-  writeComparisonStill(columns, reference, heading,
+  writeComparisonStill(columns, reference, stillHeading(options, runs),
                        (fs::path(options.outDir) / "compare.png").string());
 }
 
@@ -300,8 +338,11 @@ void compareToFolder(const CompareJobOptions& options) {
     run.errors = compareImages(reference, run.image);
     run.flip = flip(reference, run.image);
   }
-  writeCompareJson(options, plan, runs);
+  const nlohmann::json figures = compareJson(options, plan, runs);
+  writeFileAtomically((fs::path(options.outDir) / "compare.json").string(), figures.dump(2) + "\n");
   writeStill(options, runs);
+  writeCompareExr(options, plan, runs);
+  writeComparePage(options, plan, runs, figures);
 }
 
 }  // namespace relief

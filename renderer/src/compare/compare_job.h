@@ -1,8 +1,9 @@
 // `relief compare`: the same scene once per relief method — same camera, lights, spp and seed
 // — each measured against the displacement render, written as one EXR and PNG per method,
-// compare.json and the still compare.png. A scene with a "compare" block renders its variants
-// instead (different models, e.g. the bake round trip), each measured against the variant it
-// names as the reference:
+// compare.json, the still compare.png, the interactive page compare.html (compare_page.h) and
+// compare.exr with every method as a layer (layered_exr.h). A scene with a "compare" block renders
+// its variants instead (different models, e.g. the bake round trip), each measured against the
+// variant it names as the reference:
 //   "compare": {"reference": "high poly",
 //               "variants": [{"name": "high poly", "objects": [...]}, ...]}
 // Each variant is the scene with its own objects added to the shared "objects" (which may be
