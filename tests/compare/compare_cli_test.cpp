@@ -12,6 +12,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "compare/compare_outputs_helpers.h"
 #include "image/image_io.h"
 #include "support/cli_helpers.h"
 
@@ -29,30 +30,7 @@ json ballScene(bool withRelief) {
   return bumpyBallScene(320, 240, 16, "whitted", withRelief ? 0.08 : 0.0);
 }
 
-class CompareCli : public ::testing::Test {
- protected:
-  // The child inherits our environment: its baked normal maps land in the scratch folder.
-  void SetUp() override {
-    if (const char* old = std::getenv("XDG_CACHE_HOME")) oldCache_ = old;
-    setenv("XDG_CACHE_HOME", (dir_ / "cache").c_str(), 1);
-  }
-  void TearDown() override {
-    if (oldCache_.empty()) {
-      unsetenv("XDG_CACHE_HOME");
-    } else {
-      setenv("XDG_CACHE_HOME", oldCache_.c_str(), 1);
-    }
-  }
-  ProcessResult compare(const std::string& scene, const std::string& out,
-                        std::vector<std::string> extra = {}) {
-    std::vector<std::string> args = {"compare", scene,   "-o", out,      "--res",
-                                     "64x48",   "--spp", "2",  "--quiet"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    return runRelief(args, 120);
-  }
-  TempDir dir_{"relief-compare"};
-  std::string oldCache_;
-};
+using CompareCli = CompareScratch;
 
 TEST_F(CompareCli, WritesEveryImageAndAReportWithEveryNumber) {
   const std::string scene = writeSceneFile(dir_ / "ball.json", ballScene(true));
