@@ -5,8 +5,8 @@
 // method, exposure and overlay, so loading the page with different hashes shows that the
 // controls change the drawn pixels. A screenshot must not be blank.
 //
-// Chromium is Debian's `chromium` package (scripts/install-deps.sh). Without it the browser
-// tests are skipped, saying so.
+// Chromium is Debian's `chromium` package (scripts/install-deps.sh). Without it these tests
+// FAIL, saying so, as report.html's do.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -14,47 +14,25 @@
 #include "compare/compare_outputs_helpers.h"
 #include "image/image_io.h"
 #include "regress/regress_helpers.h"
+#include "support/browser.h"
 
 namespace relief::test {
 namespace {
 
 namespace fs = std::filesystem;
 
-std::string findChromium() {
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-    const std::string path = findOnPath(name);
-    if (!path.empty()) return path;
-  }
-  return "";
-}
-
-constexpr const char* kNoChromium =
-    "headless Chromium is needed to test compare.html and was not found on PATH (chromium, "
-    "chromium-browser or google-chrome): install it with `apt-get install -y chromium` "
-    "(scripts/install-deps.sh lists it)";
-
 class CompareBrowser : public CompareOutputs {
  protected:
   void SetUp() override {
     CompareOutputs::SetUp();
     binary_ = findChromium();
-    if (binary_.empty()) GTEST_SKIP() << kNoChromium;
+    ASSERT_FALSE(binary_.empty()) << noChromiumMessage("compare.html");
   }
-  // Chromium headless with a private profile, console messages on stderr as "CONSOLE" lines.
-  ProcessResult chromium(const std::vector<std::string>& extra, const fs::path& page,
+  // Chromium headless at 1200×900 opening `page` with `hash`.
+  ProcessResult chromium(std::vector<std::string> extra, const fs::path& page,
                          const std::string& hash = "") {
-    std::vector<std::string> args = {"--headless",
-                                     "--no-sandbox",
-                                     "--disable-gpu",
-                                     "--no-first-run",
-                                     "--user-data-dir=" + profile_.path().string(),
-                                     "--enable-logging=stderr",
-                                     "--v=0",
-                                     "--virtual-time-budget=10000",
-                                     "--window-size=1200,900"};
-    args.insert(args.end(), extra.begin(), extra.end());
-    args.push_back("file://" + fs::absolute(page).string() + hash);
-    return runProgram(binary_, args, 180);
+    extra.push_back("--window-size=1200,900");
+    return runHeadlessChromium(binary_, profile_, extra, fileUrl(page, hash));
   }
   // The page's <body data-viewer-*> attributes after loading it with `hash`.
   std::map<std::string, std::string> viewerState(const fs::path& page, const std::string& hash) {
@@ -65,25 +43,6 @@ class CompareBrowser : public CompareOutputs {
     for (const char* key : {"ready", "layers", "a", "checksum", "lit", "pixels"})
       state[key] = attribute(dom.out, std::string("data-viewer-") + key);
     return state;
-  }
-  static std::vector<std::string> consoleLines(const std::string& log) {
-    std::vector<std::string> lines;
-    size_t start = 0;
-    while (start < log.size()) {
-      size_t end = log.find('\n', start);
-      if (end == std::string::npos) end = log.size();
-      const std::string line = log.substr(start, end - start);
-      if (line.find(":CONSOLE") != std::string::npos) lines.push_back(line);
-      start = end + 1;
-    }
-    return lines;
-  }
-  static std::string attribute(const std::string& dom, const std::string& name) {
-    const std::string key = name + "=\"";
-    const size_t pos = dom.find(key);
-    if (pos == std::string::npos) return "";
-    const size_t end = dom.find('"', pos + key.size());
-    return dom.substr(pos + key.size(), end - pos - key.size());
   }
   std::string binary_;
   TempDir profile_{"relief-chromium"};

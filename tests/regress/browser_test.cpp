@@ -9,10 +9,13 @@
 //
 // Chromium is Debian's `chromium` package (scripts/install-deps.sh). Without it these tests
 // FAIL, saying so: a skipped browser test would pass CI with the page never looked at.
+#include "support/browser.h"
+
 #include <gtest/gtest.h>
 
 #include <set>
 
+#include "core/html.h"
 #include "image/image_io.h"
 #include "regress/regress_helpers.h"
 #include "regress/report.h"
@@ -23,56 +26,6 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-std::string findChromium() {
-  for (const char* name : {"chromium", "chromium-browser", "google-chrome"}) {
-    const std::string path = findOnPath(name);
-    if (!path.empty()) return path;
-  }
-  return "";
-}
-
-constexpr const char* kNoChromium =
-    "headless Chromium is needed to test report.html and was not found on PATH (chromium, "
-    "chromium-browser or google-chrome): install it with `apt-get install -y chromium` "
-    "(scripts/install-deps.sh lists it)";
-
-// Runs Chromium headless as the brief for root containers asks, with a private profile.
-ProcessResult chromium(const std::string& binary, const TempDir& profile,
-                       const std::vector<std::string>& extra, const fs::path& page) {
-  std::vector<std::string> args = {"--headless",
-                                   "--no-sandbox",
-                                   "--disable-gpu",
-                                   "--no-first-run",
-                                   "--user-data-dir=" + profile.path().string(),
-                                   "--enable-logging=stderr",
-                                   "--v=0",
-                                   "--virtual-time-budget=10000"};
-  args.insert(args.end(), extra.begin(), extra.end());
-  args.push_back("file://" + fs::absolute(page).string());
-  return runProgram(binary, args, 180);
-}
-
-std::vector<std::string> consoleLines(const std::string& log) {
-  std::vector<std::string> lines;
-  size_t start = 0;
-  while (start < log.size()) {
-    size_t end = log.find('\n', start);
-    if (end == std::string::npos) end = log.size();
-    const std::string line = log.substr(start, end - start);
-    if (line.find(":CONSOLE") != std::string::npos) lines.push_back(line);
-    start = end + 1;
-  }
-  return lines;
-}
-
-std::string attribute(const std::string& dom, const std::string& name) {
-  const std::string key = name + "=\"";
-  const size_t pos = dom.find(key);
-  if (pos == std::string::npos) return "";
-  const size_t end = dom.find('"', pos + key.size());
-  return dom.substr(pos + key.size(), end - pos - key.size());
-}
 
 // A report with a failing case, a passing case and an absolute-mode case (12 images).
 fs::path makeReport(const TempDir& dir) {
@@ -124,21 +77,20 @@ TEST(RegressReportPage, UsesTheSharedStylesheetAndEmbedsResultsJson) {
 }
 
 TEST(RegressReportPage, FillTemplateReplacesEachPlaceholderOnce) {
-  EXPECT_EQ(regress::fillTemplate("a{{x}}b{{y}}{{x}}", {{"x", "<1>"}, {"y", "{{x}}"}}),
-            "a<1>b{{x}}<1>");
-  EXPECT_EQ(regress::fillTemplate("no fields", {}), "no fields");
-  EXPECT_THROW(regress::fillTemplate("{{missing}}", {{"x", ""}}), std::logic_error);
+  EXPECT_EQ(fillTemplate("a{{x}}b{{y}}{{x}}", {{"x", "<1>"}, {"y", "{{x}}"}}), "a<1>b{{x}}<1>");
+  EXPECT_EQ(fillTemplate("no fields", {}), "no fields");
+  EXPECT_THROW(fillTemplate("{{missing}}", {{"x", ""}}), std::logic_error);
 }
 
 TEST(RegressReportBrowser, ReportRendersInHeadlessChromium) {
   const std::string binary = findChromium();
-  ASSERT_FALSE(binary.empty()) << kNoChromium;
+  ASSERT_FALSE(binary.empty()) << noChromiumMessage("report.html");
   TempDir dir("relief-browser");
   const fs::path report = makeReport(dir);
   ASSERT_TRUE(fs::exists(report));
 
   TempDir profile("relief-chromium");
-  const ProcessResult dom = chromium(binary, profile, {"--dump-dom"}, report);
+  const ProcessResult dom = runHeadlessChromium(binary, profile, {"--dump-dom"}, fileUrl(report));
   ASSERT_TRUE(dom.exited && dom.exitCode == 0) << dom.describe();
   EXPECT_EQ(attribute(dom.out, "data-images-ok"), "true")
       << "broken: " << attribute(dom.out, "data-images-broken");
@@ -148,8 +100,9 @@ TEST(RegressReportBrowser, ReportRendersInHeadlessChromium) {
   for (const auto& line : consoleLines(dom.err)) ADD_FAILURE() << "console: " << line;
 
   const fs::path shot = dir / "report.png";
-  const ProcessResult s = chromium(
-      binary, profile, {"--window-size=1200,1400", "--screenshot=" + shot.string()}, report);
+  const ProcessResult s = runHeadlessChromium(
+      binary, profile, {"--window-size=1200,1400", "--screenshot=" + shot.string()},
+      fileUrl(report));
   ASSERT_TRUE(s.exited && s.exitCode == 0) << s.describe();
   ASSERT_TRUE(fs::exists(shot)) << s.describe();
   const Image png = readImage(shot.string());
@@ -167,7 +120,7 @@ TEST(RegressReportBrowser, ReportRendersInHeadlessChromium) {
 
 TEST(RegressReportBrowser, BrokenImagesAndConsoleErrorsAreSeen) {
   const std::string binary = findChromium();
-  ASSERT_FALSE(binary.empty()) << kNoChromium;
+  ASSERT_FALSE(binary.empty()) << noChromiumMessage("report.html");
   TempDir dir("relief-browser");
   const fs::path report = makeReport(dir);
   fs::remove(dir / "out" / "images" / "ball-path.zmap.png");
@@ -175,7 +128,8 @@ TEST(RegressReportBrowser, BrokenImagesAndConsoleErrorsAreSeen) {
   html.insert(html.find("</body>"), "<script>console.error('deliberate');</script>\n");
   writeTextFile(dir / "out" / "broken.html", html);
   TempDir profile("relief-chromium");
-  const ProcessResult dom = chromium(binary, profile, {"--dump-dom"}, dir / "out" / "broken.html");
+  const ProcessResult dom =
+      runHeadlessChromium(binary, profile, {"--dump-dom"}, fileUrl(dir / "out" / "broken.html"));
   ASSERT_TRUE(dom.exited && dom.exitCode == 0) << dom.describe();
   EXPECT_EQ(attribute(dom.out, "data-images-ok"), "false");
   EXPECT_EQ(attribute(dom.out, "data-images-loaded"), "11");

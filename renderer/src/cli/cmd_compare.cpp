@@ -21,7 +21,9 @@ int runCompare(CompareCommand& cmd) {
   cmd.job.methodsGiven = cmd.methodsOption && cmd.methodsOption->count();
   compareToFolder(cmd.job);
   if (!cmd.scene.quiet)
-    std::fprintf(stderr, "relief: wrote %s/compare.png and compare.json\n", cmd.job.outDir.c_str());
+    std::fprintf(stderr,
+                 "relief: wrote %s/compare.png, compare.html, compare.exr and compare.json\n",
+                 cmd.job.outDir.c_str());
   return 0;
 }
 

@@ -8,6 +8,7 @@
 #include "compare/metrics.h"
 #include "compare_page_files.h"
 #include "core/format.h"
+#include "core/html.h"
 
 namespace relief {
 
@@ -19,35 +20,6 @@ std::string pageFile(std::string_view name) {
   const std::string_view contents = embedded::compare_page_files(name);
   if (contents.empty()) throw std::logic_error("page file " + std::string(name) + " not embedded");
   return std::string(contents);
-}
-
-// `text` with each {{name}} replaced by fields[name], as regress's report pages do.
-std::string fillPlaceholders(std::string_view text,
-                             const std::vector<std::pair<std::string, std::string>>& fields) {
-  std::string out;
-  size_t pos = 0;
-  for (size_t open; (open = text.find("{{", pos)) != std::string_view::npos;) {
-    const size_t close = text.find("}}", open + 2);
-    if (close == std::string_view::npos) break;
-    const std::string_view name = text.substr(open + 2, close - open - 2);
-    const std::string* value = nullptr;
-    for (const auto& [key, v] : fields)
-      if (key == name) value = &v;
-    if (!value) throw std::logic_error("page template: no field '" + std::string(name) + "'");
-    out.append(text.substr(pos, open - pos)).append(*value);
-    pos = close + 2;
-  }
-  return out.append(text.substr(pos));
-}
-
-// `<` only occurs inside JSON strings, where \u003c means the same: nothing can close the
-// <script> block early.
-std::string scriptSafeJson(const json& data) {
-  const std::string text = data.dump(-1, ' ', false, json::error_handler_t::replace);
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) out += c == '<' ? std::string("\\u003c") : std::string(1, c);
-  return out;
 }
 
 std::string displayNumber(const json& v) {
@@ -123,33 +95,6 @@ json pageData(const json& figures, const std::string& figuresKey,
 
 }  // namespace
 
-std::string escapeHtml(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string base64(std::string_view bytes) {
   static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
@@ -181,16 +126,16 @@ std::string halfRgb(const Image& image) {
 std::string comparePage(const std::string& heading, const json& figures,
                         const std::string& figuresKey, const std::vector<PageRun>& runs) {
   if (runs.empty()) throw std::invalid_argument("compare page: no run");
-  const std::string content = fillPlaceholders(
+  const std::string content = fillTemplate(
       pageFile("compare-viewer.html"),
       {{"heading", escapeHtml(heading)}, {"table", figuresTable(figures.at(figuresKey), runs)}});
-  return fillPlaceholders(pageFile("page.html"),
-                          {{"title", escapeHtml(heading)},
-                           {"page", "compare"},
-                           {"style", pageFile("report.css")},
-                           {"content", content},
-                           {"data", scriptSafeJson(pageData(figures, figuresKey, runs))},
-                           {"script", pageFile("report.js") + "\n" + pageFile("compare.js")}});
+  return fillTemplate(pageFile("page.html"),
+                      {{"title", escapeHtml(heading)},
+                       {"page", "compare"},
+                       {"style", pageFile("report.css")},
+                       {"content", content},
+                       {"data", scriptSafeJson(pageData(figures, figuresKey, runs))},
+                       {"script", pageFile("report.js") + "\n" + pageFile("compare.js")}});
 }
 
 }  // namespace relief

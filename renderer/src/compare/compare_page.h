@@ -30,8 +30,7 @@ struct PageRun {
 std::string comparePage(const std::string& heading, const nlohmann::json& figures,
                         const std::string& figuresKey, const std::vector<PageRun>& runs);
 
-// Helpers of the page, public for tests and for other HTML writers.
-std::string escapeHtml(std::string_view s);
+// Helpers of the page, public for tests.
 std::string base64(std::string_view bytes);
 // Little-endian IEEE half floats of R, G, B per pixel (row-major).
 std::string halfRgb(const Image& image);

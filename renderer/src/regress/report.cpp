@@ -16,6 +16,7 @@
 #include "core/atomic_file.h"
 #include "core/error.h"
 #include "core/format.h"
+#include "core/html.h"
 #include "image/image_io.h"
 #include "report_files.h"
 
@@ -28,37 +29,6 @@ namespace {
 
 std::string fmt(const char* f, double v) {
   return formatString(f, v);
-}
-
-std::string escapeXml(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        // XML 1.0 forbids most control characters, even escaped.
-        if (static_cast<unsigned char>(c) < 0x20 && c != '\n' && c != '\t' && c != '\r')
-          out += ' ';
-        else
-          out += c;
-    }
-  }
-  return out;
 }
 
 void writePng(const std::string& path, int w, int h, const std::vector<unsigned char>& rgb) {
@@ -81,8 +51,8 @@ std::string statusClass(const CaseResult& r) {
 
 std::string settingsLine(const RegressionCase& c) {
   std::ostringstream ss;
-  ss << c.width << "&times;" << c.height << ", " << c.spp << " spp, " << escapeXml(c.integrator)
-     << ", relief " << escapeXml(c.relief) << ", seed " << c.seed << ", "
+  ss << c.width << "&times;" << c.height << ", " << c.spp << " spp, " << escapeHtml(c.integrator)
+     << ", relief " << escapeHtml(c.relief) << ", seed " << c.seed << ", "
      << (c.tolerance.mode == Tolerance::Mode::Absolute ? "absolute (idiff) mode"
                                                        : "statistical mode");
   return ss.str();
@@ -107,22 +77,22 @@ std::string perfText(const CaseResult& r) {
 void caseSection(std::ostringstream& h, const CaseResult& r) {
   const RegressionCase& c = *r.spec;
   const std::string cls = statusClass(r);
-  h << "<section class=\"case " << cls << "\" id=\"case-" << escapeXml(c.name) << "\">\n";
+  h << "<section class=\"case " << cls << "\" id=\"case-" << escapeHtml(c.name) << "\">\n";
   h << "<h2><span class=\"badge " << cls << "\">" << statusWord(r) << "</span> "
-    << escapeXml(c.name) << "</h2>\n";
-  if (!c.description.empty()) h << "<div>" << escapeXml(c.description) << "</div>\n";
-  h << "<div class=\"meta\">" << escapeXml(c.sceneLabel) << " &middot; " << settingsLine(c)
+    << escapeHtml(c.name) << "</h2>\n";
+  if (!c.description.empty()) h << "<div>" << escapeHtml(c.description) << "</div>\n";
+  h << "<div class=\"meta\">" << escapeHtml(c.sceneLabel) << " &middot; " << settingsLine(c)
     << "</div>\n";
-  if (!r.passed) h << "<div class=\"failures\">" << escapeXml(failureMessage(r)) << "</div>\n";
+  if (!r.passed) h << "<div class=\"failures\">" << escapeHtml(failureMessage(r)) << "</div>\n";
   if (r.perfFlag)
     h << "<div class=\"failures slow\">Performance regression (reported, not failed): "
-      << escapeXml(perfText(r)) << "</div>\n";
+      << escapeHtml(perfText(r)) << "</div>\n";
   if (r.sceneChanged)
     h << "<div class=\"meta\">The scene differs from the one the reference was made from (hash "
-      << escapeXml(r.referenceInfo.is_object() ? r.referenceInfo.value("scene_hash", "?") : "?")
-      << " &rarr; " << escapeXml(c.hash)
+      << escapeHtml(r.referenceInfo.is_object() ? r.referenceInfo.value("scene_hash", "?") : "?")
+      << " &rarr; " << escapeHtml(c.hash)
       << "); if the change is intended, run <code>relief regress SUITE --update --filter "
-      << escapeXml(c.name) << "</code>.</div>\n";
+      << escapeHtml(c.name) << "</code>.</div>\n";
 
   const bool absolute = c.tolerance.mode == Tolerance::Mode::Absolute;
   const Comparison& cmp = r.comparison;
@@ -130,8 +100,8 @@ void caseSection(std::ostringstream& h, const CaseResult& r) {
   // `caption` is HTML (it may hold entities); the alt text is the file name.
   auto figure = [&](const std::string& src, const std::string& caption) {
     if (src.empty()) return;
-    h << "<figure><img src=\"" << escapeXml(src) << "\" alt=\""
-      << escapeXml(fs::path(src).filename().string()) << "\"><figcaption>" << caption
+    h << "<figure><img src=\"" << escapeHtml(src) << "\" alt=\""
+      << escapeHtml(fs::path(src).filename().string()) << "\"><figcaption>" << caption
       << "</figcaption></figure>\n";
   };
   const json info = r.referenceInfo.is_object() ? r.referenceInfo : json::object();
@@ -158,21 +128,21 @@ void caseSection(std::ostringstream& h, const CaseResult& r) {
     for (const auto& ch : cmp.checks) {
       const std::string cell = !ch.decisive ? "info" : (ch.passed ? "yes" : "no");
       const std::string word = ch.passed ? "pass" : "fail";
-      h << "<tr><td>" << escapeXml(ch.name) << "</td><td class=\"" << cell << "\">" << word
-        << (ch.decisive ? "" : " (information)") << "</td><td>" << escapeXml(ch.summary)
+      h << "<tr><td>" << escapeHtml(ch.name) << "</td><td class=\"" << cell << "\">" << word
+        << (ch.decisive ? "" : " (information)") << "</td><td>" << escapeHtml(ch.summary)
         << "</td></tr>\n";
     }
     h << "</table>\n";
   }
   h << "<table>";
-  h << "<tr><th>time</th><td>" << escapeXml(perfText(r)) << fmt("; %.2f s render", r.renderSeconds)
+  h << "<tr><th>time</th><td>" << escapeHtml(perfText(r)) << fmt("; %.2f s render", r.renderSeconds)
     << fmt(", %.2f s set-up", r.buildSeconds) << "</td></tr>\n";
   if (r.referenceInfo.is_object()) {
     const json& info = r.referenceInfo;
     h << "<tr><th>reference</th><td>" << info.value("replicas", 0) << " replicas &times; " << c.spp
-      << " spp, made " << escapeXml(info.value("created", "?")) << " by relief "
-      << escapeXml(info.value("relief_version", "?")) << ", scene hash "
-      << escapeXml(info.value("scene_hash", "?")) << (r.sceneChanged ? " (differs)" : " (same)")
+      << " spp, made " << escapeHtml(info.value("created", "?")) << " by relief "
+      << escapeHtml(info.value("relief_version", "?")) << ", scene hash "
+      << escapeHtml(info.value("scene_hash", "?")) << (r.sceneChanged ? " (differs)" : " (same)")
       << "</td></tr>\n";
   }
   h << "</table>\n</section>\n";
@@ -253,40 +223,7 @@ std::vector<const CaseResult*> reportOrder(const std::vector<CaseResult>& result
   return order;
 }
 
-std::string fillTemplate(std::string_view text, const std::map<std::string, std::string>& fields) {
-  std::string out;
-  size_t pos = 0;
-  for (;;) {
-    const size_t open = text.find("{{", pos);
-    if (open == std::string_view::npos) break;
-    const size_t close = text.find("}}", open + 2);
-    if (close == std::string_view::npos) break;
-    const std::string name(text.substr(open + 2, close - open - 2));
-    const auto field = fields.find(name);
-    if (field == fields.end()) throw std::logic_error("page template: no field '" + name + "'");
-    out.append(text.substr(pos, open - pos)).append(field->second);
-    pos = close + 2;
-  }
-  return out.append(text.substr(pos));
-}
-
 namespace {
-
-std::string scriptSafeJson(const json& data) {
-  // `<` only occurs inside JSON strings, where \u003c means the same: no `</script>` or `<!--`
-  // can end the block early. Invalid UTF-8 is replaced rather than thrown over (the report
-  // must still be written).
-  const std::string text = data.dump(-1, ' ', false, json::error_handler_t::replace);
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    if (c == '<')
-      out += "\\u003c";
-    else
-      out += c;
-  }
-  return out;
-}
 
 std::string reportFile(std::string_view name) {
   const std::string_view contents = embedded::report_files(name);
@@ -297,7 +234,7 @@ std::string reportFile(std::string_view name) {
 
 std::string htmlPage(const std::string& page, const std::string& title, const std::string& content,
                      const json& data) {
-  return fillTemplate(reportFile("page.html"), {{"title", escapeXml(title)},
+  return fillTemplate(reportFile("page.html"), {{"title", escapeHtml(title)},
                                                 {"page", page},
                                                 {"style", reportFile("report.css")},
                                                 {"content", content},
@@ -315,33 +252,33 @@ std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& result
   }
   const int passed = int(results.size()) - failed;
   std::ostringstream h;
-  h << "<h1>relief regress: " << escapeXml(run.suiteName) << "</h1>\n";
+  h << "<h1>relief regress: " << escapeHtml(run.suiteName) << "</h1>\n";
   h << "<div class=\"summary " << (failed ? "fail" : "pass") << "\" id=\"summary\"><b>"
     << (failed ? "FAILED" : "PASSED") << "</b> &mdash; " << results.size() << " cases: " << passed
     << " passed, " << failed << " failed, " << slow << " performance flag" << (slow == 1 ? "" : "s")
     << " &middot; " << fmt("%.1f s", run.wallSeconds) << " total</div>\n";
-  h << "<div class=\"meta\">suite <code>" << escapeXml(run.suitePath)
-    << "</code> &middot; references <code>" << escapeXml(run.referencesDir)
-    << "</code> &middot; relief " << RELIEF_VERSION << " &middot; " << escapeXml(run.started)
+  h << "<div class=\"meta\">suite <code>" << escapeHtml(run.suitePath)
+    << "</code> &middot; references <code>" << escapeHtml(run.referencesDir)
+    << "</code> &middot; relief " << RELIEF_VERSION << " &middot; " << escapeHtml(run.started)
     << " &middot; " << run.jobs << " job(s), "
     << (run.threads > 0 ? std::to_string(run.threads) : std::string("all")) << " thread(s)</div>\n";
   h << "<table id=\"cases\"><tr><th>status</th><th>case</th><th>settings</th><th>time</th>"
        "<th>why</th></tr>\n";
   for (const CaseResult* r : reportOrder(results)) {
     h << "<tr><td><span class=\"badge " << statusClass(*r) << "\">" << statusWord(*r)
-      << "</span></td><td><a href=\"#case-" << escapeXml(r->spec->name) << "\">"
-      << escapeXml(r->spec->name) << "</a></td><td>" << settingsLine(*r->spec) << "</td><td>"
+      << "</span></td><td><a href=\"#case-" << escapeHtml(r->spec->name) << "\">"
+      << escapeHtml(r->spec->name) << "</a></td><td>" << settingsLine(*r->spec) << "</td><td>"
       << fmt("%.2f s", r->seconds)
       << (r->referenceSeconds > 0 ? fmt(" (%.2fx)", r->seconds / r->referenceSeconds) : "")
       << "</td><td>"
-      << escapeXml(!r->passed ? failureMessage(*r)
-                              : (r->perfFlag ? "slower than the reference: " + perfText(*r) : ""))
+      << escapeHtml(!r->passed ? failureMessage(*r)
+                               : (r->perfFlag ? "slower than the reference: " + perfText(*r) : ""))
       << "</td></tr>\n";
   }
   h << "</table>\n";
   for (const CaseResult* r : reportOrder(results)) caseSection(h, *r);
   h << "<div class=\"meta\">How the checks work: tests/regression/README.md. Command: <code>"
-    << escapeXml(run.command) << "</code></div>";
+    << escapeHtml(run.command) << "</code></div>";
   const std::string title =
       "relief regress: " + run.suiteName + " — " + (failed ? "FAILED" : "passed");
   return htmlPage("regress", title, h.str(), resultsJson(run, results));
@@ -352,12 +289,12 @@ std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results)
   for (const auto& r : results) failed += !r.passed;
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x << "<testsuite name=\"relief-regress." << escapeXml(run.suiteName) << "\" tests=\""
+  x << "<testsuite name=\"relief-regress." << escapeHtml(run.suiteName) << "\" tests=\""
     << results.size() << "\" failures=\"" << failed << "\" errors=\"0\" skipped=\"0\" time=\""
-    << fmt("%.3f", run.wallSeconds) << "\" timestamp=\"" << escapeXml(run.started) << "\">\n";
+    << fmt("%.3f", run.wallSeconds) << "\" timestamp=\"" << escapeHtml(run.started) << "\">\n";
   for (const auto& r : results) {
-    x << "  <testcase name=\"" << escapeXml(r.spec->name) << "\" classname=\"regress."
-      << escapeXml(run.suiteName) << "\" time=\"" << fmt("%.3f", r.seconds) << "\"";
+    x << "  <testcase name=\"" << escapeHtml(r.spec->name) << "\" classname=\"regress."
+      << escapeHtml(run.suiteName) << "\" time=\"" << fmt("%.3f", r.seconds) << "\"";
     std::string out;
     if (r.perfFlag) out += "performance regression (reported, not failed): " + perfText(r) + "\n";
     if (r.compared)
@@ -370,10 +307,10 @@ std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results)
     x << ">\n";
     if (!r.passed) {
       const std::string msg = failureMessage(r);
-      x << "    <failure message=\"" << escapeXml(msg) << "\" type=\"regression\">"
-        << escapeXml(msg) << "</failure>\n";
+      x << "    <failure message=\"" << escapeHtml(msg) << "\" type=\"regression\">"
+        << escapeHtml(msg) << "</failure>\n";
     }
-    if (!out.empty()) x << "    <system-out>" << escapeXml(out) << "</system-out>\n";
+    if (!out.empty()) x << "    <system-out>" << escapeHtml(out) << "</system-out>\n";
     x << "  </testcase>\n";
   }
   x << "</testsuite>\n";

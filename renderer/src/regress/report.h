@@ -57,11 +57,6 @@ void writeCaseImages(const std::string& outDir, CaseResult& result, const Image&
 // suite order.
 std::vector<const CaseResult*> reportOrder(const std::vector<CaseResult>& results);
 
-// `text` with each {{name}} replaced by fields[name] (inserted as is: the caller escapes).
-// A placeholder without a field is a std::logic_error. scripts/study_charts/page.py fills the
-// same template the same way.
-std::string fillTemplate(std::string_view text, const std::map<std::string, std::string>& fields);
-
 std::string htmlReport(const RunInfo& run, const std::vector<CaseResult>& results);
 std::string junitXml(const RunInfo& run, const std::vector<CaseResult>& results);
 nlohmann::json resultsJson(const RunInfo& run, const std::vector<CaseResult>& results);
