@@ -20,6 +20,7 @@
 
 #include "shared/normal_fixes.h"
 #include "shared/object_warnings.h"
+#include "shared/wrapping_material.h"
 
 namespace {
 
@@ -45,13 +46,12 @@ using namespace relief;
 
 enum Problem : uint32_t { kNoUV = 0, kDegenerateUV = 1 };
 
-class BumpMaterial final : public Material {
+class BumpMaterial final : public WrappingMaterial {
  public:
   explicit BumpMaterial(const Params& params) {
     height_ = params.getHeight("height");
     if (!height_) params.fail("'" RELIEF_PLUGIN_NAME "' needs a \"height\" field");
-    nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it perturbs");
+    readWrapped(params, RELIEF_PLUGIN_NAME, "perturbs");
     settings_ = heightshading::BumpSettings::fromParams(params);
     fixes_ = normalfix::Options::fromParams(params);
   }
@@ -74,13 +74,8 @@ class BumpMaterial final : public Material {
     return normalfix::shadePerturbed(*nested_, sp, normal, tangent, fixes_, arena);
   }
 
-  Color emission(const ShadingPoint& sp) const override { return nested_->emission(sp); }
-  bool isEmissive() const override { return nested_->isEmissive(); }
-  Color averageEmission() const override { return nested_->averageEmission(); }
-
  private:
   const HeightField* height_ = nullptr;
-  const Material* nested_ = nullptr;
   heightshading::BumpSettings settings_;
   normalfix::Options fixes_;
   ObjectWarnings warnings_{RELIEF_PLUGIN_NAME};

@@ -25,6 +25,7 @@
 
 #include "shared/normal_fixes.h"
 #include "shared/object_warnings.h"
+#include "shared/wrapping_material.h"
 
 namespace {
 
@@ -56,12 +57,11 @@ bool isFinite(const vec2& v) {
   return std::isfinite(v.x) && std::isfinite(v.y);
 }
 
-class NormalMapMaterial final : public Material {
+class NormalMapMaterial final : public WrappingMaterial {
  public:
   explicit NormalMapMaterial(const Params& params) {
     normals_ = params.getDataTexture("normals", Color(0.5f, 0.5f, 1.0f));
-    nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it perturbs");
+    readWrapped(params, RELIEF_PLUGIN_NAME, "perturbs");
     const std::string space = params.getString("space", "tangent");
     if (space == "tangent") {
       objectSpace_ = false;
@@ -96,10 +96,6 @@ class NormalMapMaterial final : public Material {
     return normalfix::shadePerturbed(*nested_, sp, normal, tangent, fixes_, arena);
   }
 
-  Color emission(const ShadingPoint& sp) const override { return nested_->emission(sp); }
-  bool isEmissive() const override { return nested_->isEmissive(); }
-  Color averageEmission() const override { return nested_->averageEmission(); }
-
  private:
   vec3 perturbedNormal(const ShadingPoint& sp, vec3* tangent) const {
     vec2 duvdx = sp.duvdx(), duvdy = sp.duvdy();
@@ -125,7 +121,6 @@ class NormalMapMaterial final : public Material {
   }
 
   const Texture* normals_ = nullptr;
-  const Material* nested_ = nullptr;
   float scale_ = 1.0f;
   bool directX_ = false;
   bool objectSpace_ = false;

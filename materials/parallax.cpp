@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "shared/normal_fixes.h"
+#include "shared/wrapping_material.h"
 
 namespace {
 
@@ -44,13 +45,12 @@ constexpr char kExample[] = R"({
 
 using namespace relief;
 
-class ParallaxMaterial final : public Material {
+class ParallaxMaterial final : public WrappingMaterial {
  public:
   explicit ParallaxMaterial(const Params& params) {
     height_ = params.getHeight("height");
     if (!height_) params.fail("'" RELIEF_PLUGIN_NAME "' needs a \"height\" field");
-    nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it shades");
+    readWrapped(params, RELIEF_PLUGIN_NAME, "shades");
     offsetLimit_ = params.getBool("offset_limit", true);
     settings_ = heightshading::BumpSettings::fromParams(params);
     fixes_ = normalfix::Options::fromParams(params);
@@ -66,10 +66,6 @@ class ParallaxMaterial final : public Material {
       return nested_->bsdf(sp, arena);
     return normalfix::shadePerturbed(*nested_, shifted, normal, tangent, fixes_, arena);
   }
-
-  Color emission(const ShadingPoint& sp) const override { return nested_->emission(sp); }
-  bool isEmissive() const override { return nested_->isEmissive(); }
-  Color averageEmission() const override { return nested_->averageEmission(); }
 
  private:
   // Δ in UV; zero when it cannot be found (viewer below the surface, degenerate UVs).
@@ -90,7 +86,6 @@ class ParallaxMaterial final : public Material {
   }
 
   const HeightField* height_ = nullptr;
-  const Material* nested_ = nullptr;
   bool offsetLimit_ = true;
   heightshading::BumpSettings settings_;
   normalfix::Options fixes_;

@@ -20,6 +20,7 @@
 #include <cmath>
 
 #include "shared/normal_fixes.h"
+#include "shared/wrapping_material.h"
 
 namespace {
 
@@ -117,13 +118,12 @@ class SelfShadowBsdf final : public Bsdf {
   int steps_;
 };
 
-class PomMaterial final : public Material {
+class PomMaterial final : public WrappingMaterial {
  public:
   explicit PomMaterial(const Params& params) {
     height_ = params.getHeight("height");
     if (!height_) params.fail("'" RELIEF_PLUGIN_NAME "' needs a \"height\" field");
-    nested_ = params.getMaterial("material");
-    if (!nested_) params.fail("'" RELIEF_PLUGIN_NAME "' needs the \"material\" it shades");
+    readWrapped(params, RELIEF_PLUGIN_NAME, "shades");
     minSteps_ = params.getInt("min_steps", 8);
     maxSteps_ = params.getInt("max_steps", 64);
     if (minSteps_ < 1 || maxSteps_ < minSteps_ || maxSteps_ > 4096)
@@ -159,10 +159,6 @@ class PomMaterial final : public Material {
     if (!selfShadow_ || !marched || !bsdf) return bsdf;
     return arena.make<SelfShadowBsdf>(bsdf, shell, found, found.uv, z, std::max(steps / 2, 4));
   }
-
-  Color emission(const ShadingPoint& sp) const override { return nested_->emission(sp); }
-  bool isEmissive() const override { return nested_->isEmissive(); }
-  Color averageEmission() const override { return nested_->averageEmission(); }
 
  private:
   // The march and its secant refinement: the UV where the view ray meets the height field, the
@@ -212,7 +208,6 @@ class PomMaterial final : public Material {
   }
 
   const HeightField* height_ = nullptr;
-  const Material* nested_ = nullptr;
   int minSteps_ = 8, maxSteps_ = 64;
   bool selfShadow_ = true;
   bool hasRange_ = false;
