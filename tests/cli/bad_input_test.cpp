@@ -56,7 +56,8 @@ GltfMeshData nonManifoldMesh() {
   return m;
 }
 
-std::vector<BadInputCase> cases() {
+// Scene files that cannot be read or hold what relief cannot render.
+std::vector<BadInputCase> sceneFileCases() {
   std::vector<BadInputCase> c;
   c.push_back({"MissingSceneFile",
                [](const TempDir& d) { return renderArgs((d / "no_such_scene.json").string()); },
@@ -103,6 +104,12 @@ std::vector<BadInputCase> cases() {
                  return renderArgs((d / "fin.glb").string());
                },
                {"{dir}/fin.glb", "non-manifold"}});
+  return c;
+}
+
+// Options and settings out of their range.
+std::vector<BadInputCase> settingCases() {
+  std::vector<BadInputCase> c;
   c.push_back({"AbsurdResolution",
                [](const TempDir& d) {
                  return renderArgs(sceneWith(d, [](json&) {}), {"--res", "100000x100000"});
@@ -172,6 +179,12 @@ std::vector<BadInputCase> cases() {
       {"UnknownOption",
        [](const TempDir& d) { return renderArgs(sceneWith(d, [](json&) {}), {"--frobnicate"}); },
        {"--frobnicate"}});
+  return c;
+}
+
+// Paths that are not what they should be, and scenes missing what a render needs.
+std::vector<BadInputCase> pathAndContentCases() {
+  std::vector<BadInputCase> c;
   c.push_back({"MissingOutputFolder",
                [](const TempDir& d) {
                  return std::vector<std::string>{"render", sceneWith(d, [](json&) {}), "-o",
@@ -200,6 +213,13 @@ std::vector<BadInputCase> cases() {
                },
                {"{dir}/inf.json", "1e999"}});
   return c;
+}
+
+std::vector<BadInputCase> cases() {
+  std::vector<BadInputCase> all;
+  for (auto group : {sceneFileCases, settingCases, pathAndContentCases})
+    for (BadInputCase& c : group()) all.push_back(std::move(c));
+  return all;
 }
 
 INSTANTIATE_TEST_SUITE_P(Cli, BadInput, ::testing::ValuesIn(cases()),

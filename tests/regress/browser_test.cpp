@@ -109,12 +109,7 @@ TEST(RegressReportBrowser, ReportRendersInHeadlessChromium) {
   EXPECT_EQ(png.width, 1200);
   EXPECT_EQ(png.height, 1400);
   // Not a blank page: text, badges and renders give many distinct colours.
-  std::set<uint32_t> colours;
-  const size_t nc = png.channels.size();
-  for (size_t i = 0; i + 2 < png.pixels.size(); i += nc)
-    colours.insert(uint32_t(png.pixels[i] * 255) << 16 | uint32_t(png.pixels[i + 1] * 255) << 8 |
-                   uint32_t(png.pixels[i + 2] * 255));
-  EXPECT_GT(colours.size(), 200u);
+  EXPECT_GT(distinctColours(png), 200u);
   for (const auto& line : consoleLines(s.err)) ADD_FAILURE() << "console: " << line;
 }
 

@@ -1,5 +1,7 @@
 #include "support/browser.h"
 
+#include <set>
+
 #include "regress/regress_helpers.h"
 
 namespace relief::test {
@@ -56,6 +58,16 @@ std::string attribute(const std::string& dom, const std::string& name) {
   if (pos == std::string::npos) return "";
   const size_t end = dom.find('"', pos + key.size());
   return dom.substr(pos + key.size(), end - pos - key.size());
+}
+
+size_t distinctColours(const Image& screenshot) {
+  std::set<uint32_t> colours;
+  const size_t nc = screenshot.channels.size();
+  const std::vector<float>& p = screenshot.pixels;
+  for (size_t i = 0; i + 2 < p.size(); i += nc)
+    colours.insert(uint32_t(p[i] * 255) << 16 | uint32_t(p[i + 1] * 255) << 8 |
+                   uint32_t(p[i + 2] * 255));
+  return colours.size();
 }
 
 }  // namespace relief::test

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "image/image.h"
 #include "support/cli_helpers.h"
 
 namespace relief::test {
@@ -27,5 +28,7 @@ std::string fileUrl(const std::filesystem::path& page, const std::string& hash =
 std::vector<std::string> consoleLines(const std::string& log);
 // The value of the first `name="..."` attribute in `dom`, or "".
 std::string attribute(const std::string& dom, const std::string& name);
+// How many 8-bit RGB colours a screenshot holds: a blank or broken page has few.
+size_t distinctColours(const Image& screenshot);
 
 }  // namespace relief::test
