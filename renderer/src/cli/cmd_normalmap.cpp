@@ -1,5 +1,5 @@
-// `relief normalmap HEIGHT -o NORMAL.png`: the slides' section I, literally
-// (relief/normalmap_from_height.h).
+// `relief normalmap HEIGHT -o NORMAL.png`: a normal map built from a height map as the CS300
+// course slides "Bump Mapping & Normal Mapping" build one (textures/normalmap_from_height.h).
 #include "cli/commands.h"
 #include "textures/normalmap_from_height.h"
 
