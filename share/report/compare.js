@@ -180,7 +180,8 @@
     var params = new URLSearchParams(location.hash.replace(/^#/, ''));
     if (params.has('a') && layerIndex(params.get('a')) >= 0) state.a = layerIndex(params.get('a'));
     if (params.has('b') && layerIndex(params.get('b')) >= 0) state.b = layerIndex(params.get('b'));
-    if (params.has('split')) state.split = Math.min(1, Math.max(0, Number(params.get('split')) / 100));
+    var split = Number(params.get('split'));  // a percentage; anything else keeps the default
+    if (params.has('split') && isFinite(split)) state.split = Math.min(1, Math.max(0, split / 100));
     if (params.has('exposure')) state.exposure = Number(params.get('exposure')) || 0;
     if (['none', 'flip', 'mismatch'].indexOf(params.get('overlay')) >= 0)
       state.overlay = params.get('overlay');

@@ -61,6 +61,18 @@ TEST(LayeredExr, HoldsEveryImageUnderItsLayerName) {
   EXPECT_EQ(dir.fileNames(), std::vector<std::string>{"stack.exr"}) << "no temporary left";
 }
 
+TEST(LayeredExr, WritesTallImagesBandByBand) {
+  // More rows than one band of the writer (64), and not a multiple of it.
+  TempDir dir("relief-layered");
+  const Image a = rampImage(7, 150, {"R", "G", "B"}, 0.0f);
+  const Image b = rampImage(7, 150, {"R", "G", "B"}, 1000.0f);
+  const std::string path = (dir / "tall.exr").string();
+  writeLayeredExr({{"a", &a}, {"b", &b}}, path);
+  const Image stack = readImage(path);
+  expectLayerEquals(stack, "a", a);
+  expectLayerEquals(stack, "b", b);
+}
+
 TEST(LayeredExr, RefusesBadLayers) {
   TempDir dir("relief-layered");
   const Image a = rampImage(5, 3, {"R", "G", "B"}, 0.0f), small = rampImage(4, 3, {"R"}, 0.0f);
@@ -165,6 +177,31 @@ TEST_F(CompareOutputs, ComparePageEmbedsEveryMethodAndCompareJsonsFigures) {
   for (const auto& [name, entry] : figures.at("methods").items()) expected += entry.size();
   EXPECT_EQ(cells, expected);
   EXPECT_GT(expected, 4u * 20);
+}
+
+TEST_F(CompareOutputs, PageSizeEstimateIsThePagesSize) {
+  const fs::path out = runCompare();
+  const double actual = double(fs::file_size(out / "compare.html"));
+  const Image none = readImage((out / "none.exr").string());
+  // displacement and three methods
+  const double estimate = double(comparePageBytes(none.width, none.height, 4));
+  // Never under (the budget must hold); at 64×48 the page's fixed part weighs, so within 25%.
+  EXPECT_GE(estimate, actual);
+  EXPECT_LE(estimate, 1.25 * actual);
+}
+
+TEST_F(CompareOutputs, APageOverTheBudgetIsNotWrittenAndNoOldOneIsLeft) {
+  const fs::path out = runCompare();
+  ASSERT_TRUE(fs::exists(out / "compare.html"));
+  const std::string scene = (dir_ / "ball.json").string();
+  const ProcessResult r =
+      compare(scene, out.string(), {"--methods", "none,bump,normal", "--page-budget", "0.1"});
+  ASSERT_TRUE(r.exited && r.exitCode == 0) << r.describe();
+  EXPECT_FALSE(fs::exists(out / "compare.html")) << "a page from the run before was left";
+  EXPECT_NE(r.err.find("compare.html not written"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--page-budget"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(out / "compare.exr"));
+  EXPECT_TRUE(fs::exists(out / "compare.json"));
 }
 
 }  // namespace

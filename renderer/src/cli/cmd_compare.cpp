@@ -1,6 +1,7 @@
 // `relief compare SCENE -o DIR`: the same scene once per relief method (or per variant of a
 // scene's "compare" block), each measured against the reference: compare.json and compare.png
 // (compare/compare_job.h).
+#include <algorithm>
 #include <cstdio>
 
 #include "cli/commands.h"
@@ -19,11 +20,13 @@ struct CompareCommand {
 int runCompare(CompareCommand& cmd) {
   cmd.job.scene = cmd.scene.request();
   cmd.job.methodsGiven = cmd.methodsOption && cmd.methodsOption->count();
-  compareToFolder(cmd.job);
-  if (!cmd.scene.quiet)
-    std::fprintf(stderr,
-                 "relief: wrote %s/compare.png, compare.html, compare.exr and compare.json\n",
-                 cmd.job.outDir.c_str());
+  const std::vector<std::string> written = compareToFolder(cmd.job);
+  if (!cmd.scene.quiet) {
+    std::string names;
+    for (size_t i = 0; i < written.size(); ++i)
+      names += (i == 0 ? "" : i + 1 == written.size() ? " and " : ", ") + written[i];
+    std::fprintf(stderr, "relief: wrote %s/%s\n", cmd.job.outDir.c_str(), names.c_str());
+  }
   return 0;
 }
 
@@ -35,6 +38,11 @@ Command addCompare(CLI::App& app) {
       "compare", "render once per relief method and compare against displacement");
   cmd->scene.add(*sub, true);
   sub->add_option("-o,--output", cmd->job.outDir, "output folder")->required();
+  sub->add_option_function<double>(
+         "--page-budget",
+         [cmd](double mb) { cmd->job.pageBudgetBytes = size_t(std::max(0.0, mb) * 1048576.0); },
+         "largest compare.html to write, in MB (default 256; larger pages do not load)")
+      ->check(CLI::NonNegativeNumber);
   cmd->methodsOption =
       sub->add_option("--methods", cmd->job.methods,
                       "comma-separated: none,bump,normal,parallax,pom,hybrid,displacement");

@@ -238,9 +238,24 @@ std::string stillHeading(const CompareJobOptions& options, const std::vector<Met
 }
 
 // compare.html: every run with its FLIP map and mismatch classes, and compare.json's figures.
-void writeComparePage(const CompareJobOptions& options, const ComparePlan& plan,
+// False (and a note on stderr, and no page left from an earlier run) when the page would be
+// over the budget.
+bool writeComparePage(const CompareJobOptions& options, const ComparePlan& plan,
                       const std::vector<MethodRun>& runs, const nlohmann::json& figures) {
   const Image& reference = runs.front().image;
+  const fs::path page = fs::path(options.outDir) / "compare.html";
+  const size_t bytes = comparePageBytes(reference.width, reference.height, runs.size());
+  if (bytes > options.pageBudgetBytes) {
+    std::error_code ec;
+    fs::remove(page, ec);
+    std::fprintf(stderr,
+                 "relief: note: %s not written: it would be about %zu MB for %zu renders of "
+                 "%dx%d, over the page budget of %zu MB (--page-budget); compare.exr holds "
+                 "every render\n",
+                 page.string().c_str(), bytes >> 20, runs.size(), reference.width, reference.height,
+                 options.pageBudgetBytes >> 20);
+    return false;
+  }
   std::vector<std::vector<uint8_t>> mismatches(runs.size());
   std::vector<PageRun> pageRuns;
   for (size_t i = 0; i < runs.size(); ++i) {
@@ -253,8 +268,8 @@ void writeComparePage(const CompareJobOptions& options, const ComparePlan& plan,
     pageRuns.push_back(r);
   }
   writeFileAtomically(
-      (fs::path(options.outDir) / "compare.html").string(),
-      comparePage(stillHeading(options, runs), figures, figuresKey(plan), pageRuns));
+      page.string(), comparePage(stillHeading(options, runs), figures, figuresKey(plan), pageRuns));
+  return true;
 }
 
 // compare.exr: every run as a layer named by its file stem ("bump.R", ...).
@@ -324,7 +339,7 @@ ComparePlan planComparison(const CompareJobOptions& options) {
   return plan;
 }
 
-void compareToFolder(const CompareJobOptions& options) {
+std::vector<std::string> compareToFolder(const CompareJobOptions& options) {
   const ComparePlan plan = planComparison(options);
   std::error_code ec;
   fs::create_directories(options.outDir, ec);
@@ -342,7 +357,9 @@ void compareToFolder(const CompareJobOptions& options) {
   writeFileAtomically((fs::path(options.outDir) / "compare.json").string(), figures.dump(2) + "\n");
   writeStill(options, runs);
   writeCompareExr(options, plan, runs);
-  writeComparePage(options, plan, runs, figures);
+  std::vector<std::string> written = {"compare.json", "compare.png", "compare.exr"};
+  if (writeComparePage(options, plan, runs, figures)) written.push_back("compare.html");
+  return written;
 }
 
 }  // namespace relief

@@ -22,6 +22,9 @@ struct CompareJobOptions {
   std::string outDir;
   std::string methods = "none,bump,normal,parallax,pom,hybrid,displacement";
   bool methodsGiven = false;  // --methods on the command line (refused for variants)
+  // compare.html is not written when it would be larger than this (--page-budget): a browser
+  // cannot parse a page of several hundred MB (V8's longest string is ~0.5 G characters).
+  size_t pageBudgetBytes = size_t(256) << 20;
 };
 
 // What to render: a name and how to load its scene.
@@ -46,6 +49,8 @@ std::string compareFileStem(const std::string& name);
 // Plans, creates outDir, renders every run (one line each on stderr unless quiet), measures
 // them against the reference and writes the files. Throws InputError for bad input (a scene
 // without relief in method mode, an output over an input, an uncreatable folder).
-void compareToFolder(const CompareJobOptions& options);
+// Returns the names of the files it wrote beside the renders, in order (compare.json,
+// compare.png, compare.exr, and compare.html unless it was over the page budget).
+std::vector<std::string> compareToFolder(const CompareJobOptions& options);
 
 }  // namespace relief

@@ -2,6 +2,8 @@
 
 #include <Imath/half.h>
 
+#include <algorithm>
+#include <array>
 #include <sstream>
 #include <stdexcept>
 
@@ -94,6 +96,12 @@ json pageData(const json& figures, const std::string& figuresKey,
 }
 
 }  // namespace
+
+size_t comparePageBytes(int width, int height, size_t runs) {
+  const double pixels = double(std::max(0, width)) * double(std::max(0, height));
+  const double others = runs > 0 ? double(runs - 1) : 0.0;
+  return size_t(pixels * (8.0 + 10.7 * others)) + (size_t(64) << 10);  // and the page itself
+}
 
 std::string base64(std::string_view bytes) {
   static const char kDigits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -30,6 +30,10 @@ struct PageRun {
 std::string comparePage(const std::string& heading, const nlohmann::json& figures,
                         const std::string& figuresKey, const std::vector<PageRun>& runs);
 
+// About how many bytes the page holds for `runs` renders of width × height (the reference's
+// 8 per pixel and every other run's 10.7: base64 half-float RGB, FLIP map and mismatch mask).
+size_t comparePageBytes(int width, int height, size_t runs);
+
 // Helpers of the page, public for tests.
 std::string base64(std::string_view bytes);
 // Little-endian IEEE half floats of R, G, B per pixel (row-major).
