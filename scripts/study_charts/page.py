@@ -113,7 +113,7 @@ def report_file(name):
 
 def fill_template(text, fields):
     """text with each {{name}} replaced by fields[name], inserted as is (the
-    caller escapes); as fillTemplate in renderer/src/regress/report.cpp."""
+    caller escapes); as fillTemplate in renderer/src/core/html.cpp."""
     def field(match):
         try:
             return fields[match.group(1)]

@@ -205,7 +205,8 @@ size_t mipChainBytesOf(const std::string& file) {
   return bytes;
 }
 
-// peak_memory_bytes is the sum of its parts, and the fakes are not free: bump pays for the
+// peak_memory_bytes is the meshes, the larger of Embree's and dicing's peaks and the textures,
+// and the fakes are not free: bump pays for the
 // height image it samples, normal mapping for the normal map generated from it, displacement
 // for its dicing tables and the height it displaced by; none reads no image.
 TEST_F(CompareCli, MemoryCountsGeometryEmbreeDicingAndTextures) {

@@ -57,11 +57,14 @@ TEST(ReliefImageAgreement, NormalMappedRenderDoesNotDependOnTheCacheFolder) {
   TempDir dir("relief-cache-place");
   SceneOverrides ov;
   ov.relief = ReliefMethod::Normal;
-  setenv("XDG_CACHE_HOME", (dir.path() / "one").c_str(), 1);
-  const RenderResult first = renderSceneJson(sinesPlaneScene(), dir, ov);
-  setenv("XDG_CACHE_HOME", (dir.path() / "another-place").c_str(), 1);
-  const RenderResult second = renderSceneJson(sinesPlaneScene(), dir, ov);
-  unsetenv("XDG_CACHE_HOME");
+  const RenderResult first = [&] {
+    ScopedEnv cache("XDG_CACHE_HOME", (dir.path() / "one").string());
+    return renderSceneJson(sinesPlaneScene(), dir, ov);
+  }();
+  const RenderResult second = [&] {
+    ScopedEnv cache("XDG_CACHE_HOME", (dir.path() / "another-place").string());
+    return renderSceneJson(sinesPlaneScene(), dir, ov);
+  }();
   EXPECT_TRUE(bitIdentical(first.image, second.image))
       << differingValues(first.image, second.image) << " values differ";
 }

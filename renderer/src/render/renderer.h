@@ -37,10 +37,12 @@ struct RenderStats {
 };
 
 // What one render keeps in memory, part by part; peak_memory_bytes in --stats and
-// compare.json is peak(). An upper bound of the process's peak over the render's phases:
-// dicing (the meshes as they grow and the dicer's tables), the BVH build (the meshes and
-// Embree at its most, its build's temporary arrays included; the dicing tables are freed
-// before it) and rendering (the meshes, Embree's BVH and the textures).
+// compare.json is peak(). Over the parts counted here, an upper bound of their peak across
+// the render's phases: dicing (the meshes as they grow and the dicer's tables), the BVH build
+// (the meshes and Embree at its most, its build's temporary arrays included; the dicing tables
+// are freed before it) and rendering (the meshes, Embree's BVH and the textures). Not counted:
+// the film, lights and environment maps, the scene's base meshes, spare vector capacity — the
+// process's peak RSS (process_peak_rss_bytes) is larger.
 struct MemoryAccount {
   size_t geometry = 0;    // vertex and index arrays of the traced meshes (diced ones included)
   size_t embree = 0;      // Embree's BVH and buffers after the build (its memory monitor)

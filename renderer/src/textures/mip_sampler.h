@@ -83,7 +83,7 @@ class MipSampler {
               float* out, float* ds = nullptr, float* dt = nullptr) const;
 
   // Decorrelates this sampler's stochastic level choices from other samplers' (fromTextureSystem
-  // sets it from the file name and channels).
+  // sets it from a small level's texels, the size and the channels).
   void setSalt(uint32_t salt) { salt_ = salt; }
 
   int channels() const { return channels_; }
