@@ -37,6 +37,7 @@ struct MethodRun {
   size_t processPeak = 0;
   ImageErrors errors;
   FlipResult flip;
+  std::vector<uint8_t> mismatch;  // mismatchClasses against the reference (the still and page)
 };
 
 std::vector<std::string> splitList(const std::string& s) {
@@ -256,14 +257,12 @@ bool writeComparePage(const CompareJobOptions& options, const ComparePlan& plan,
                  options.pageBudgetBytes >> 20);
     return false;
   }
-  std::vector<std::vector<uint8_t>> mismatches(runs.size());
   std::vector<PageRun> pageRuns;
   for (size_t i = 0; i < runs.size(); ++i) {
     PageRun r{runs[i].name, &runs[i].image, nullptr, nullptr};
     if (i > 0) {
-      mismatches[i] = mismatchClasses(reference, runs[i].image);
       r.flip = &runs[i].flip.map;
-      r.mismatch = &mismatches[i];
+      r.mismatch = &runs[i].mismatch;
     }
     pageRuns.push_back(r);
   }
@@ -301,6 +300,7 @@ void writeStill(const CompareJobOptions& options, const std::vector<MethodRun>& 
       c.flipMap = &run.flip.map;
     }
     c.image = &run.image;
+    c.mismatch = &run.mismatch;
     columns.push_back(c);
   }
   writeComparisonStill(columns, reference, stillHeading(options, runs),
@@ -352,6 +352,7 @@ std::vector<std::string> compareToFolder(const CompareJobOptions& options) {
   for (auto& run : runs) {
     run.errors = compareImages(reference, run.image);
     run.flip = flip(reference, run.image);
+    run.mismatch = mismatchClasses(reference, run.image);
   }
   const nlohmann::json figures = compareJson(options, plan, runs);
   writeFileAtomically((fs::path(options.outDir) / "compare.json").string(), figures.dump(2) + "\n");

@@ -113,7 +113,7 @@ void writeComparisonStill(const std::vector<StillColumn>& columns, const Image& 
     }
     // Silhouette overlay: the reference, dimmed, with this method's geometric mismatches.
     OIIO::ImageBuf overlay = toDisplay(reference, 0.55f);
-    const std::vector<uint8_t> mismatch = mismatchClasses(reference, *c.image);
+    const std::vector<uint8_t>& mismatch = *c.mismatch;
     const float colours[4][3] = {{0, 0, 0}, {1, 0, 0.85f}, {0, 0.9f, 1}, {1, 0.85f, 0}};
     int64_t differing = 0;
     for (int y = 0; y < reference.height; ++y)

@@ -2,6 +2,7 @@
 // FLIP heat maps against the reference with a colour bar, and a row showing where each
 // method's silhouette differs from the reference's, drawn over the reference render.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -10,10 +11,11 @@
 namespace relief {
 
 struct StillColumn {
-  std::string title;                            // "bump"
-  std::vector<std::string> caption;             // lines under the title: time, errors
-  const Image* image = nullptr;                 // linear render with an "A" channel
-  const std::vector<float>* flipMap = nullptr;  // null for the reference column
+  std::string title;                               // "bump"
+  std::vector<std::string> caption;                // lines under the title: time, errors
+  const Image* image = nullptr;                    // linear render with an "A" channel
+  const std::vector<float>* flipMap = nullptr;     // null for the reference column
+  const std::vector<uint8_t>* mismatch = nullptr;  // mismatchClasses(reference, *image)
 };
 
 // Writes a PNG (atomically). `reference` is the render the maps compare against.
