@@ -63,7 +63,7 @@ TEST(DisplacementSeams, CubeWithUnequalUvIslandsStaysClosed) {
   const std::pair<glm::vec3, glm::vec3> views[6] = {
       {{1, 0, 0}, {0, 1, 0}},  {{-1, 0, 0}, {0, 1, 0}}, {{0, 0, 1}, {0, 1, 0}},
       {{0, 0, -1}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, 1}},  {{0, -1, 0}, {0, 0, 1}}};
-  for (const char* method : {"displacement", "hybrid"})
+  for (const char* method : {"displacement", "hybrid", "auto"})
     for (const auto& [lookAt, up] : views) {
       SCOPED_TRACE(std::string(method) + " looking at (" + std::to_string(lookAt.x) + ", " +
                    std::to_string(lookAt.y) + ", " + std::to_string(lookAt.z) + ")");

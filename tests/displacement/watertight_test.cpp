@@ -26,8 +26,19 @@ using nlohmann::json;
 
 constexpr float kRadius = 1.0f, kHeightScale = 0.15f;
 
+// Displacement at two rates, and auto, whose fine and coarse parts meet across the sphere (at
+// a low threshold: the default keeps all but 1% of this smooth noise coarse).
+struct DicingCase {
+  ReliefMethod method;
+  float rate;
+  float autoThreshold = 0.5f;
+};
+constexpr DicingCase kCases[] = {{ReliefMethod::Displacement, 4.0f},
+                                 {ReliefMethod::Displacement, 1.0f},
+                                 {ReliefMethod::Auto, 1.0f, 0.1f}};
+
 // A scene holding one displaced sphere; `height` must outlive it.
-Scene displacedSphereScene(const HeightField* height, float rate) {
+Scene displacedSphereScene(const HeightField* height, const DicingCase& c) {
   Scene scene;
   scene.path = "watertight test";
   Mesh sphere = makeSphere(json{{"radius", kRadius}, {"segments", 24}, {"rings", 12}}, "sphere");
@@ -38,8 +49,9 @@ Scene displacedSphereScene(const HeightField* height, float rate) {
   slot.height = height;
   scene.materials.push_back(slot);
   scene.instances.push_back(MeshInstance{0, glm::mat4(1)});
-  scene.render.relief = ReliefMethod::Displacement;
-  scene.render.dicingRate = rate;
+  scene.render.relief = c.method;
+  scene.render.dicingRate = c.rate;
+  scene.render.autoThreshold = c.autoThreshold;
   return scene;
 }
 
@@ -71,9 +83,11 @@ const Mesh& dicedMesh(const SceneGeometry& geometry) {
 
 TEST(DisplacementWatertight, RaysFromEverySideAlwaysHit) {
   const auto height = noiseField();
-  for (float rate : {4.0f, 1.0f}) {
-    SCOPED_TRACE("dicing rate " + std::to_string(rate));
-    const Scene scene = displacedSphereScene(height.get(), rate);
+  for (const DicingCase& c : kCases) {
+    const ReliefMethod method = c.method;
+    const float rate = c.rate;
+    SCOPED_TRACE(std::string(reliefMethodName(method)) + " at dicing rate " + std::to_string(rate));
+    const Scene scene = displacedSphereScene(height.get(), c);
     DicingStats stats;
     const SceneGeometry geometry(scene, sphereCamera(), &stats);
     const Mesh& mesh = dicedMesh(geometry);
@@ -110,8 +124,16 @@ TEST(DisplacementWatertight, RaysFromEverySideAlwaysHit) {
       const glm::vec3 outward = glm::normalize(onEdge) + 0.7f * randomUnit(rng);
       fire(onEdge + 3.0f * glm::normalize(outward), onEdge);
     }
-    std::printf("rate %.0f: %zu triangles, %d rays, %d misses, %d implausible hits\n", rate,
-                mesh.triangleCount(), rays, misses, implausible);
+    std::printf(
+        "%s rate %.0f: %zu triangles (%.3f of the area fine), %d rays, %d misses, "
+        "%d implausible hits\n",
+        reliefMethodName(method), rate, mesh.triangleCount(), stats.fineAreaFraction, rays, misses,
+        implausible);
+    // Auto's transitions run across the mesh: some of it fine, some coarse.
+    if (method == ReliefMethod::Auto) {
+      EXPECT_GT(stats.fineAreaFraction, 0.05f);
+      EXPECT_LT(stats.fineAreaFraction, 0.95f);
+    }
     EXPECT_EQ(misses, 0);
     EXPECT_EQ(implausible, 0);
   }
@@ -119,9 +141,11 @@ TEST(DisplacementWatertight, RaysFromEverySideAlwaysHit) {
 
 TEST(DisplacementWatertight, DicedSphereIsAClosedManifold) {
   const auto height = noiseField();
-  for (float rate : {4.0f, 1.0f}) {
-    SCOPED_TRACE("dicing rate " + std::to_string(rate));
-    const Scene scene = displacedSphereScene(height.get(), rate);
+  for (const DicingCase& c : kCases) {
+    const ReliefMethod method = c.method;
+    const float rate = c.rate;
+    SCOPED_TRACE(std::string(reliefMethodName(method)) + " at dicing rate " + std::to_string(rate));
+    const Scene scene = displacedSphereScene(height.get(), c);
     const SceneGeometry geometry(scene, sphereCamera());
     const Mesh& mesh = dicedMesh(geometry);
 
@@ -156,10 +180,10 @@ TEST(DisplacementWatertight, DicedSphereIsAClosedManifold) {
     const long long faces = (long long)(mesh.triangleCount()) - degenerate;
     const long long euler = (long long)(idOf.size()) - (long long)(undirected.size()) + faces;
     std::printf(
-        "rate %.0f: %zu vertices (%zu welded), %lld faces, %zu edges, %d boundary, "
+        "%s rate %.0f: %zu vertices (%zu welded), %lld faces, %zu edges, %d boundary, "
         "%d over-used, %d misoriented, %d degenerate, V-E+F = %lld\n",
-        rate, mesh.vertexCount(), idOf.size(), faces, undirected.size(), boundary, overused,
-        misoriented, degenerate, euler);
+        reliefMethodName(method), rate, mesh.vertexCount(), idOf.size(), faces, undirected.size(),
+        boundary, overused, misoriented, degenerate, euler);
     EXPECT_EQ(degenerate, 0);
     EXPECT_EQ(boundary, 0);
     EXPECT_EQ(overused, 0);

@@ -45,7 +45,7 @@ Command addCompare(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->methodsOption =
       sub->add_option("--methods", cmd->job.methods,
-                      "comma-separated: none,bump,normal,parallax,pom,hybrid,displacement");
+                      "comma-separated: none,bump,normal,parallax,pom,hybrid,auto,displacement");
   return [cmd] { return runCompare(*cmd); };
 }
 

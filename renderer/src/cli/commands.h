@@ -32,13 +32,14 @@ struct SceneOptions {
   int spp = 0, threads = 0, maxDepth = 0;
   long long seed = -1;
   std::string integrator, res, relief;
-  float dicingRate = 0;
+  float dicingRate = 0, autoThreshold = 0;
   std::vector<std::string> searchPaths;
   bool quiet = false;
   CLI::Option* sppOption = nullptr;  // given on the command line?
   CLI::Option* depthOption = nullptr;
   CLI::Option* seedOption = nullptr;
   CLI::Option* dicingOption = nullptr;
+  CLI::Option* autoThresholdOption = nullptr;
   void add(CLI::App& cmd, bool sceneRequired);
   SceneRequest request() const;  // what was given, unchecked
 };

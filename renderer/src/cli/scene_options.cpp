@@ -13,9 +13,12 @@ void SceneOptions::add(CLI::App& cmd, bool sceneRequired) {
   cmd.add_option("--res", res, "resolution WxH, e.g. 640x480");
   depthOption = cmd.add_option("--max-depth", maxDepth, "path depth limit");
   cmd.add_option("--relief", relief,
-                 "relief method: none, bump, normal, parallax, pom, hybrid, displacement");
+                 "relief method: none, bump, normal, parallax, pom, hybrid, auto, displacement");
   dicingOption = cmd.add_option("--dicing-rate", dicingRate,
-                                "displacement and hybrid: max edge length in pixels");
+                                "displacement, hybrid and auto: max edge length in pixels");
+  autoThresholdOption =
+      cmd.add_option("--auto-threshold", autoThreshold,
+                     "auto: geometry where relief would move the image by more pixels than this");
   cmd.add_option("--search-path", searchPaths,
                  "folder searched (after the scene's) for relative file names; repeatable");
   cmd.add_flag("--quiet,-q", quiet, "no progress bar");
@@ -28,6 +31,7 @@ SceneRequest SceneOptions::request() const {
   if (depthOption && depthOption->count()) r.maxDepth = maxDepth;
   if (seedOption && seedOption->count()) r.seed = seed;
   if (dicingOption && dicingOption->count()) r.dicingRate = dicingRate;
+  if (autoThresholdOption && autoThresholdOption->count()) r.autoThreshold = autoThreshold;
   r.integrator = integrator;
   r.res = res;
   r.relief = relief;

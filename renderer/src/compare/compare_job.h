@@ -20,7 +20,7 @@ namespace relief {
 struct CompareJobOptions {
   SceneRequest scene;  // scene.scene: the scene file (required); each method sets its relief
   std::string outDir;
-  std::string methods = "none,bump,normal,parallax,pom,hybrid,displacement";
+  std::string methods = "none,bump,normal,parallax,pom,hybrid,auto,displacement";
   bool methodsGiven = false;  // --methods on the command line (refused for variants)
   // compare.html is not written when it would be larger than this (--page-budget): a browser
   // cannot parse a page of several hundred MB (V8's longest string is ~0.5 G characters).

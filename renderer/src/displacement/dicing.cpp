@@ -14,6 +14,7 @@
 
 #include "core/format.h"
 #include "core/stop.h"
+#include "displacement/parallax_predictor.h"
 
 namespace relief {
 
@@ -98,7 +99,8 @@ glm::vec3 unit(const glm::vec3& v) {
   return len > 0 && std::isfinite(len) ? v / len : glm::vec3(0);
 }
 
-enum class State : uint8_t { Undecided, Split, Kept, AtMaxDepth };
+// Coarse: kept whole by --relief auto's coarse rate (within it, but longer than the fine one).
+enum class State : uint8_t { Undecided, Split, Kept, Coarse, AtMaxDepth };
 
 // One copy of a vertex with its welded point's data (every copy of a point carries the same
 // position, direction, displaced position and height, bit for bit).
@@ -176,6 +178,7 @@ struct DicedPiece {
   std::vector<Contribution> contributions;
   std::vector<float> edgePixels;
   size_t atMaxDepth = 0;
+  double area = 0, fineArea = 0;  // of its triangles before displacement (DicedMeshReport)
   bool overBudget = false;
   size_t scratchBytes = 0;  // the dicer's tables at their peak (freed when it ends)
   size_t bytes() const {
@@ -234,13 +237,46 @@ struct Context {
     return glm::length(p - q) / (dist * camera.pixelSpread()) / options.offscreenFactor;
   }
 
-  // The split rule (dicing.h), from what every copy of the edge shares.
-  State decide(float uvLength, int level, const Vertex& a, const Vertex& b) const {
-    const bool hidesRelief =
-        uvLength > feature && edgePixels(a.position, b.position) > options.rate;
-    const bool renderedLong = edgePixels(a.displaced, b.displaced) > options.rate;
-    if (!hidesRelief && !renderedLong) return State::Kept;
+  // The split rule (dicing.h), from what every copy of the edge shares; `uvA`, `uvB` are
+  // where its ends look h up (the owner copy's UVs on shared edges).
+  State decide(float uvLength, int level, const Vertex& a, const Vertex& b, glm::vec2 uvA,
+               glm::vec2 uvB) const {
+    const float before = uvLength > feature ? edgePixels(a.position, b.position) : 0.0f;
+    const float after = edgePixels(a.displaced, b.displaced);
+    // Longer than `rate` before displacement while hiding relief, or as rendered.
+    auto longer = [&](float rate) { return before > rate || after > rate; };
+    if (!longer(options.rate)) return State::Kept;
+    if (options.autoPredictor && !longer(options.coarseRate) && !needsGeometry(a, b, uvA, uvB))
+      return State::Coarse;
     return level < options.maxDepth ? State::Split : State::AtMaxDepth;
+  }
+
+  // Auto: would the relief along the edge move what the camera sees by more than the
+  // threshold? The predictor at both ends and the midpoint bounds how many pixels a unit of
+  // height moves; the height range is sampled along the edge, about a feature apart, in an
+  // order both copies share, and stops as soon as it is enough.
+  bool needsGeometry(const Vertex& a, const Vertex& b, glm::vec2 uvA, glm::vec2 uvB) const {
+    const ParallaxPredictor& predictor = *options.autoPredictor;
+    const float perHeight = std::max({predictor.pixelsPerHeight(a.position, unit(a.direction)),
+                                      predictor.pixelsPerHeight(b.position, unit(b.direction)),
+                                      predictor.pixelsPerHeight(0.5f * (a.position + b.position),
+                                                                unit(a.direction + b.direction))});
+    if (!(perHeight * predictor.heightRange() > options.autoThreshold)) return false;
+    const float enough = options.autoThreshold / perHeight;
+    float lo = std::min(a.height, b.height), hi = std::max(a.height, b.height);
+    if (hi - lo > enough) return true;
+    if (uvB.x < uvA.x || (uvB.x == uvA.x && uvB.y < uvA.y)) std::swap(uvA, uvB);
+    constexpr int kMaxSteps = 16;
+    const int steps = std::clamp(int(std::ceil(glm::length(uvB - uvA) / feature)), 1, kMaxSteps);
+    for (int k = 1; k < steps; ++k) {
+      const float h =
+          height.eval(uvA + (float(k) / float(steps)) * (uvB - uvA), glm::vec2(0), glm::vec2(0));
+      if (!std::isfinite(h)) continue;
+      lo = std::min(lo, h);
+      hi = std::max(hi, h);
+      if (hi - lo > enough) return true;
+    }
+    return false;
   }
 
   // About how many pieces of `rate` a split edge ends in (a piece's size).
@@ -352,6 +388,7 @@ class PieceDicer {
         if (splits == 0 || mid[e] >= 0) retireSide(key[e], edge[e]);
       if (splits == 0) {
         out->triangles.insert(out->triangles.end(), {tri.v[0], tri.v[1], tri.v[2]});
+        countArea(tri, edge, out);
         if (out->triangles.size() / 3 > ctx_.budget) {
           out->overBudget = true;
           break;
@@ -378,8 +415,7 @@ class PieceDicer {
         const uint32_t i = tri.v[e], j = tri.v[(e + 1) % 3];
         edge[e] = findOrAdd(pairKey(i, j));
         Edge& ed = edges_[edge[e]];
-        if (ed.state == State::Undecided)
-          ed.state = ctx_.decide(ed.uvLength, ed.level, verts_[i], verts_[j]);
+        if (ed.state == State::Undecided) ed.state = decide(ed, i, j);
         if (ed.state == State::Split)
           rates = std::max(rates, ctx_.splitRates(ed.uvLength, ed.level, verts_[i], verts_[j]));
       }
@@ -431,13 +467,31 @@ class PieceDicer {
   // did in the serial dicer.
   uint32_t findOrAdd(uint64_t key) { return add(key, Edge()); }
 
+  // A finished triangle's area, and whether auto diced it finely (no coarse edge bounds it).
+  void countArea(const Tri& tri, const uint32_t edge[3], DicedPiece* out) const {
+    const glm::vec3& p = verts_[tri.v[0]].position;
+    const double area = 0.5 * double(glm::length(glm::cross(verts_[tri.v[1]].position - p,
+                                                            verts_[tri.v[2]].position - p)));
+    if (!std::isfinite(area)) return;
+    out->area += area;
+    bool coarse = false;
+    for (int e = 0; e < 3; ++e) coarse |= edges_[edge[e]].state == State::Coarse;
+    if (!coarse) out->fineArea += area;
+  }
+
+  // The split rule for edge (i, j): shared edges look h up at their owner copy's UVs.
+  State decide(const Edge& e, uint32_t i, uint32_t j) const {
+    const glm::vec2 uvA = e.shared ? e.where.ownerUv[0] : verts_[i].uv;
+    const glm::vec2 uvB = e.shared ? e.where.ownerUv[1] : verts_[j].uv;
+    return ctx_.decide(e.uvLength, e.level, verts_[i], verts_[j], uvA, uvB);
+  }
+
   // The midpoint vertex of edge (i, j); -1 when it stays whole. A split raises *splitLevel
   // to the edge's level. `owner`: this side makes the midpoint first (shared edges).
   int midpoint(uint32_t i, uint32_t j, uint32_t index, int* splitLevel, bool owner) {
     {
       Edge& e = edges_[index];
-      if (e.state == State::Undecided)
-        e.state = ctx_.decide(e.uvLength, e.level, verts_[i], verts_[j]);
+      if (e.state == State::Undecided) e.state = decide(e, i, j);
       if (e.state != State::Split) return -1;
       *splitLevel = std::max(*splitLevel, int(e.level));
       if (e.mid != kNone) return int(e.mid);
@@ -579,6 +633,7 @@ class PieceDicer {
     if (!inFrame(fi) && !inFrame(fj)) return;
     // The function the decision used, on the same points: within the rate unless capped.
     const float px = ctx_.edgePixels(verts_[i].displaced, verts_[j].displaced);
+    if (e.state == State::Coarse) return;  // auto's coarse mesh: its rate is not `rate`
     out_->edgePixels.push_back(px);
     if (e.state == State::AtMaxDepth && px > ctx_.options.rate) ++out_->atMaxDepth;
   }
@@ -809,6 +864,8 @@ class Dicer {
     if (report) {
       report->atMaxDepth = atMaxDepth_;
       report->peakBytes = peak;
+      report->area = area_;
+      report->fineArea = fineArea_;
     }
     *result = std::move(out_);
     return true;
@@ -992,7 +1049,8 @@ class Dicer {
     for (int e = 0; e < 3; ++e) {
       const Vertex& a = p.corner[e].v;
       const Vertex& b = p.corner[(e + 1) % 3].v;
-      if (ctx_.decide(p.edge[e].uvLength, 0, a, b) == State::Split)
+      if (ctx_.decide(p.edge[e].uvLength, 0, a, b, p.edge[e].shared.ownerUv[0],
+                      p.edge[e].shared.ownerUv[1]) == State::Split)
         rates = std::max(rates, ctx_.splitRates(p.edge[e].uvLength, 0, a, b));
     }
     return rates;
@@ -1139,6 +1197,8 @@ class Dicer {
       bytes_.add(capacityBytes(px) - before);  // held until the caller takes them
     }
     atMaxDepth_ += d.atMaxDepth;
+    area_ += d.area;
+    fineArea_ += d.fineArea;
     return true;
   }
 
@@ -1194,6 +1254,7 @@ class Dicer {
   CountedVector<std::pair<uint32_t, uint32_t>> boundary_;
   std::vector<uint32_t> vertexOf_, slotOf_;  // a piece's local vertices while merging it
   size_t atMaxDepth_ = 0;
+  double area_ = 0, fineArea_ = 0;
 };
 
 // Nearest rank: the smallest value with at least p of the values at or below it.

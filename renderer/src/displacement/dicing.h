@@ -41,11 +41,21 @@
 
 namespace relief {
 
+class ParallaxPredictor;
+
 struct DicingOptions {
   float rate = 1.0f;                // max projected edge length, pixels
   int maxDepth = 12;                // halvings per original edge
   size_t maxTriangles = 16u << 20;  // over the whole scene; the rate is coarsened to fit
   float offscreenFactor = 8.0f;
+  // --relief auto (parallax_predictor.h): an edge between `rate` and `coarseRate` pixels long
+  // is split only where the predicted parallax of the height range along it exceeds
+  // `autoThreshold` pixels, so geometry is fine where relief shows and coarse elsewhere (the
+  // rule is per welded edge, from what every copy shares, so no cracks at the transitions).
+  // Null: `rate` everywhere.
+  const ParallaxPredictor* autoPredictor = nullptr;
+  float autoThreshold = 0.5f;
+  float coarseRate = 4.0f;
 };
 
 // What dicing one mesh achieved.
@@ -59,6 +69,9 @@ struct DicedMeshReport {
   // per-vertex displacement, normals), counted by their allocator; the output mesh is not
   // included (it is the diced mesh, counted as geometry).
   size_t peakBytes = 0;
+  // The base surface's area, and the part of it diced finely (auto: every triangle of the
+  // result that no coarse edge bounds; else all of it), before displacement.
+  double area = 0, fineArea = 0;
 };
 
 struct DicingStats {
@@ -75,6 +88,7 @@ struct DicingStats {
   size_t edgesOverRate = 0;    // on-screen edges longer than the requested rate
   size_t edgesAtMaxDepth = 0;  // of those, stopped by maxDepth (the rest: the budget)
   size_t peakBytes = 0;        // the largest DicedMeshReport::peakBytes
+  float fineAreaFraction = 0;  // over every diced mesh: fineArea / area (auto's share)
 };
 
 // `worldMesh` must be in world space; without normals, the displacement follows its

@@ -1,9 +1,11 @@
 #include "geometry/scene_geometry.h"
 
 #include <chrono>
+#include <limits>
 #include <map>
 
 #include "core/error.h"
+#include "displacement/parallax_predictor.h"
 #include "scene/surface.h"
 
 namespace relief {
@@ -16,7 +18,15 @@ void leaveEmbreePadding(Mesh* m) {
   m->positions.reserve(m->positions.size() + 1);
 }
 
-// Dices every displaced instance (relief displacement or hybrid, a material with a height);
+// The height range auto's predictor multiplies: the field's own bounds, or (unknown) enough
+// that the height sampled along each edge decides alone.
+float heightRangeOf(const HeightField& height) {
+  float lo = 0, hi = 0;
+  if (height.range(&lo, &hi) && std::isfinite(hi - lo)) return hi - lo;
+  return std::numeric_limits<float>::max();
+}
+
+// Dices every displaced instance (relief displacement, hybrid or auto, a material with a height);
 // if the scene's triangle budget overflows, coarsens the rate and starts again (reported in
 // the stats). Returns instance index → diced world mesh.
 std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProjection& camera,
@@ -31,6 +41,9 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
   options.rate = scene.render.relief == ReliefMethod::Hybrid ? scene.render.hybridDicingRate
                                                              : scene.render.dicingRate;
   options.maxDepth = scene.render.dicingMaxDepth;
+  const bool autoRelief = scene.render.relief == ReliefMethod::Auto;
+  options.autoThreshold = scene.render.autoThreshold;
+  options.coarseRate = options.rate * scene.render.autoCoarseFactor;
   options.maxTriangles = size_t(scene.render.dicingMaxTriangles);
   DicingStats stats;
   stats.rateRequested = options.rate;
@@ -39,6 +52,7 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
   std::map<size_t, Mesh> dicedOf;  // instance index → diced world mesh
   std::vector<float> edgePixels;   // achieved, over every diced mesh
   size_t before = 0;
+  double area = 0, fineArea = 0;  // of the diced base meshes, and auto's finely diced part
   for (size_t i = 0; i < scene.instances.size(); ++i)
     if (displaced(scene.instances[i]))
       before += scene.meshes[scene.instances[i].mesh].triangleCount();
@@ -46,6 +60,7 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
     dicedOf.clear();
     edgePixels.clear();
     stats.edgesAtMaxDepth = 0;
+    area = fineArea = 0;
     size_t budget = options.maxTriangles;
     bool fits = true;
     for (size_t i = 0; i < scene.instances.size() && fits; ++i) {
@@ -55,8 +70,11 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
       Mesh world = meshToWorld(mesh, inst.toWorld);
       Mesh out;
       DicedMeshReport report;
-      fits = diceAndDisplace(world, *scene.materials[mesh.material].height, camera, options, budget,
-                             &out, &report);
+      const HeightField& height = *scene.materials[mesh.material].height;
+      const ParallaxPredictor predictor(camera, heightRangeOf(height), scene.lights);
+      DicingOptions meshOptions = options;
+      if (autoRelief) meshOptions.autoPredictor = &predictor;
+      fits = diceAndDisplace(world, height, camera, meshOptions, budget, &out, &report);
       if (fits) {
         budget -= out.triangleCount();
         dicedOf.emplace(i, std::move(out));
@@ -66,6 +84,8 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
           edgePixels.insert(edgePixels.end(), report.onScreenEdgePixels.begin(),
                             report.onScreenEdgePixels.end());
         stats.edgesAtMaxDepth += report.atMaxDepth;
+        area += report.area;
+        fineArea += report.fineArea;
       }
       // Failed attempts held their tables too: the peak is over all of them.
       stats.peakBytes = std::max(stats.peakBytes, report.peakBytes);
@@ -75,11 +95,13 @@ std::map<size_t, Mesh> diceDisplacedInstances(const Scene& scene, const FilmProj
              " exceeds the triangle budget of " + std::to_string(options.maxTriangles) +
              " (render.dicing_max_triangles); coarsening");
     options.rate *= 2;
+    options.coarseRate *= 2;
   }
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stats.trianglesBefore = before;
   for (const auto& [i, m] : dicedOf) stats.trianglesAfter += m.triangleCount();
   stats.rateUsed = options.rate;
+  stats.fineAreaFraction = area > 0 ? float(fineArea / area) : 0.0f;
   summariseEdgePixels(std::move(edgePixels), &stats);
   if (before > 0) {
     const std::string shortfall = dicingShortfall(stats, reliefMethodName(scene.render.relief));
@@ -109,7 +131,7 @@ SceneGeometry::SceneGeometry(const Scene& scene, const FilmProjection& camera,
     auto diced = dicedOf.find(index);
     if (diced != dicedOf.end()) {
       worldMeshes_.push_back(std::move(diced->second));
-      // Displacement's shading is the base's: only hybrid's bump reads the heights.
+      // Displacement's shading is the base's: only hybrid's and auto's bump read the heights.
       if (scene.render.relief == ReliefMethod::Displacement)
         std::vector<float>().swap(worldMeshes_.back().heights);
       leaveEmbreePadding(&worldMeshes_.back());

@@ -15,6 +15,8 @@ nlohmann::json memoryAndDicingKeys(const MemoryAccount& memory, const DicingStat
     j["dicing_edge_px_p99"] = dicing.edgePxP99;
     j["dicing_edge_px_max"] = dicing.edgePxMax;
     j["dicing_edges_over_rate"] = dicing.edgesOverRate;
+    // The share of the relief's surface diced at the dicing rate (auto; 1 for the others).
+    j["dicing_fine_area_fraction"] = dicing.fineAreaFraction;
     // Memory per displaced triangle at peak: the meshes with the larger of dicing's tables
     // and Embree's build (textures apart), over the triangles dicing made.
     if (dicing.trianglesAfter > 0)

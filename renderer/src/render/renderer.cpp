@@ -41,7 +41,7 @@ std::string outOfMemoryMessage(const Scene& scene) {
   std::string msg = scene.path + ": out of memory building the scene's geometry and BVH (" +
                     std::to_string(scene.triangleCount()) + " triangles before dicing)";
   if (reliefDicesGeometry(s.relief)) {
-    const bool hybrid = s.relief == ReliefMethod::Hybrid;
+    const bool hybrid = s.relief == ReliefMethod::Hybrid;  // auto dices at dicing_rate
     char rate[32];
     std::snprintf(rate, sizeof rate, "%g", double(hybrid ? s.hybridDicingRate : s.dicingRate));
     msg += std::string(" while dicing for ") + reliefMethodName(s.relief) + " at " + rate +

@@ -18,14 +18,18 @@ namespace relief {
 // How a material's relief is drawn. The first four are the original comparison; parallax,
 // pom and hybrid complete the seed's line-up (parallax and steep parallax mapping;
 // displacement + bump).
-enum class ReliefMethod { None, Bump, Normal, Displacement, Parallax, Pom, Hybrid };
+enum class ReliefMethod { None, Bump, Normal, Displacement, Parallax, Pom, Hybrid, Auto };
 ReliefMethod parseReliefMethod(const std::string& name);  // throws InputError
 const char* reliefMethodName(ReliefMethod m);
 // Every method, in the order comparisons show them.
 const std::vector<ReliefMethod>& allReliefMethods();
-// Displacement and hybrid dice and displace the geometry.
+// Displacement, hybrid and auto dice and displace the geometry.
 inline bool reliefDicesGeometry(ReliefMethod m) {
-  return m == ReliefMethod::Displacement || m == ReliefMethod::Hybrid;
+  return m == ReliefMethod::Displacement || m == ReliefMethod::Hybrid || m == ReliefMethod::Auto;
+}
+// Hybrid and auto bump what their mesh misses (their diced meshes keep the vertex heights).
+inline bool reliefBumpsTheRest(ReliefMethod m) {
+  return m == ReliefMethod::Hybrid || m == ReliefMethod::Auto;
 }
 
 // Where shadow rays leave a mesh with smooth normals (the shadow-terminator problem).
@@ -42,6 +46,10 @@ struct RenderSettings {
   ReliefMethod relief = ReliefMethod::None;
   float dicingRate = 1.0f;        // pixels per edge, for displacement
   float hybridDicingRate = 4.0f;  // pixels per edge, for hybrid's coarse mesh
+  // Auto (displacement/parallax_predictor.h): geometry at dicingRate where the predicted
+  // parallax exceeds autoThreshold pixels, a mesh autoCoarseFactor times coarser elsewhere.
+  float autoThreshold = 0.5f;
+  float autoCoarseFactor = 4.0f;
   // The dicer's caps: halvings per base edge, and triangles over the scene (over it, the rate
   // coarsens until the dicing fits).
   int dicingMaxDepth = 12;
@@ -95,6 +103,7 @@ struct SceneOverrides {
   std::optional<std::string> integrator;
   std::optional<ReliefMethod> relief;
   std::optional<float> dicingRate;
+  std::optional<float> autoThreshold;
   // Folders searched, after the scene's own, for relative file names (Mitsuba's -a).
   std::vector<std::string> searchPaths;
 };

@@ -28,14 +28,15 @@ ReliefMethod parseReliefMethod(const std::string& name) {
   if (name == "parallax") return ReliefMethod::Parallax;
   if (name == "pom") return ReliefMethod::Pom;
   if (name == "hybrid") return ReliefMethod::Hybrid;
+  if (name == "auto") return ReliefMethod::Auto;
   throw InputError("unknown relief method '" + name +
-                   "' (expected none, bump, normal, displacement, parallax, pom or hybrid)");
+                   "' (expected none, bump, normal, displacement, parallax, pom, hybrid or auto)");
 }
 
 const std::vector<ReliefMethod>& allReliefMethods() {
   static const std::vector<ReliefMethod> all = {
-      ReliefMethod::None, ReliefMethod::Bump,   ReliefMethod::Normal,      ReliefMethod::Parallax,
-      ReliefMethod::Pom,  ReliefMethod::Hybrid, ReliefMethod::Displacement};
+      ReliefMethod::None, ReliefMethod::Bump,   ReliefMethod::Normal, ReliefMethod::Parallax,
+      ReliefMethod::Pom,  ReliefMethod::Hybrid, ReliefMethod::Auto,   ReliefMethod::Displacement};
   return all;
 }
 
@@ -55,6 +56,8 @@ const char* reliefMethodName(ReliefMethod m) {
       return "pom";
     case ReliefMethod::Hybrid:
       return "hybrid";
+    case ReliefMethod::Auto:
+      return "auto";
   }
   return "?";
 }
@@ -102,6 +105,8 @@ const std::vector<std::string> kRenderKeys = {"width",
                                               "seed",
                                               "dicing_rate",
                                               "hybrid_dicing_rate",
+                                              "auto_threshold",
+                                              "auto_coarse_factor",
                                               "dicing_max_depth",
                                               "dicing_max_triangles",
                                               "shadow_terminator",
@@ -279,6 +284,8 @@ class Builder {
     s.seed = uint32_t(reader_.intOr(r, "seed", s.seed, 0, 0xffffffffLL, w));
     s.dicingRate = reader_.numberOr(r, "dicing_rate", s.dicingRate, w);
     s.hybridDicingRate = reader_.numberOr(r, "hybrid_dicing_rate", s.hybridDicingRate, w);
+    s.autoThreshold = reader_.numberOr(r, "auto_threshold", s.autoThreshold, w);
+    s.autoCoarseFactor = reader_.numberOr(r, "auto_coarse_factor", s.autoCoarseFactor, w);
     s.dicingMaxDepth = int(reader_.intOr(r, "dicing_max_depth", s.dicingMaxDepth, 0, 30, w));
     s.dicingMaxTriangles =
         int(reader_.intOr(r, "dicing_max_triangles", s.dicingMaxTriangles, 1, 1 << 30, w));
@@ -308,6 +315,7 @@ class Builder {
     if (ov_.integrator) s.integrator = *ov_.integrator;
     if (ov_.relief) s.relief = *ov_.relief;
     if (ov_.dicingRate) s.dicingRate = s.hybridDicingRate = *ov_.dicingRate;
+    if (ov_.autoThreshold) s.autoThreshold = *ov_.autoThreshold;
     // Absurd sizes are input errors, not allocations that take the machine down.
     if (s.width < 1 || s.height < 1 || s.width > kMaxSide || s.height > kMaxSide ||
         int64_t(s.width) * s.height > (int64_t(1) << 27))
@@ -333,6 +341,10 @@ class Builder {
       throw InputError(scene_.path + ": dicing rate must be > 0");
     if (!(s.hybridDicingRate > 0) || s.hybridDicingRate > 1e4f)
       throw InputError(scene_.path + ": hybrid dicing rate must be > 0");
+    if (!(s.autoThreshold >= 0) || s.autoThreshold > 1e4f)
+      throw InputError(scene_.path + ": render.auto_threshold must be in 0..10000 pixels");
+    if (!(s.autoCoarseFactor >= 1) || s.autoCoarseFactor > 1e4f)
+      throw InputError(scene_.path + ": render.auto_coarse_factor must be in 1..10000");
     if (s.dicingMaxDepth < 0 || s.dicingMaxDepth > 30)
       throw InputError(scene_.path + ": render.dicing_max_depth must be in 0..30");
     if (s.dicingMaxTriangles < 1 || s.dicingMaxTriangles > (1 << 30))
@@ -604,7 +616,7 @@ class Builder {
     // Per-method plugin options live in sub-objects: "bump": {"difference": "forward"}, ...
     static const std::vector<std::string> known = {
         "height",   "scale", "midlevel", "bump", "normal", "normal_map", "normal_resolution",
-        "parallax", "pom",   "hybrid"};
+        "parallax", "pom",   "hybrid",   "auto"};
     warnUnknownKeys(relief, known, where);
     const json& options = relief;
     // Checked whatever the method, so a misspelt source fails every render alike.
@@ -616,16 +628,18 @@ class Builder {
       case ReliefMethod::Bump:
       case ReliefMethod::Parallax:
       case ReliefMethod::Pom:
-      case ReliefMethod::Hybrid: {
-        // Hybrid: the coarse displaced mesh plus bump for what it misses (the bump plugin
-        // takes the mesh's share of the height off, ShadingPoint::geometryHeight); its
-        // options are bump's, overridden by the relief's "hybrid" object.
+      case ReliefMethod::Hybrid:
+      case ReliefMethod::Auto: {
+        // Hybrid and auto: the displaced mesh plus bump for what it misses (the bump plugin
+        // takes the mesh's share of the height off, ShadingPoint::geometryHeight); their
+        // options are bump's, overridden by the relief's "hybrid" or "auto" object.
         const ReliefMethod m = scene_.render.relief;
         const char* plugin = m == ReliefMethod::Parallax ? "parallax"
                              : m == ReliefMethod::Pom    ? "pom"
                                                          : "bump";
-        json wrapper = options.value(m == ReliefMethod::Hybrid ? "bump" : plugin, json::object());
-        if (m == ReliefMethod::Hybrid) wrapper.merge_patch(options.value("hybrid", json::object()));
+        const bool bumpsTheRest = reliefBumpsTheRest(m);
+        json wrapper = options.value(bumpsTheRest ? "bump" : plugin, json::object());
+        if (bumpsTheRest) wrapper.merge_patch(options.value(reliefMethodName(m), json::object()));
         wrapper["type"] = plugin;
         wrapper["material"] = baseSpec;
         wrapper["height"] = heightSpec;

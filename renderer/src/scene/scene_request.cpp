@@ -25,6 +25,7 @@ SceneOverrides SceneRequest::overrides() const {
   if (!integrator.empty()) o.integrator = integrator;
   if (!relief.empty()) o.relief = parseReliefMethod(relief);
   if (dicingRate) o.dicingRate = *dicingRate;  // the loader checks > 0
+  if (autoThreshold) o.autoThreshold = *autoThreshold;
   if (!res.empty()) {
     int64_t w = 0, h = 0;
     if (!parseIntegerPair(res, "xX", &w, &h))
@@ -70,6 +71,11 @@ std::vector<std::string> SceneRequest::toArgs() const {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.9g", *dicingRate);
     add("--dicing-rate", buf);
+  }
+  if (autoThreshold) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.9g", *autoThreshold);
+    add("--auto-threshold", buf);
   }
   for (const auto& dir : searchPaths) add("--search-path", std::filesystem::absolute(dir).string());
   return args;

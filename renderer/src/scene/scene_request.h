@@ -15,6 +15,7 @@ struct SceneRequest {
   std::optional<int> spp, maxDepth;
   std::optional<long long> seed;  // checked: 0..4294967295
   std::optional<float> dicingRate;
+  std::optional<float> autoThreshold;   // --auto-threshold: pixels
   std::string integrator, res, relief;  // empty = the scene's
   std::vector<std::string> searchPaths;
   int threads = 0;  // 0 = all cores
