@@ -125,7 +125,7 @@ std::vector<CompareRun> methodRuns(const CompareJobOptions& options) {
     request.relief = method;
     runs.push_back({method, [request] {
                       Scene scene = request.load();
-                      if (!scene.hasRelief())
+                      if (!scene.hasRelief() && !scene.hasAuthoredNormalMaps())
                         throw InputError(
                             scene.path +
                             ": no material has a \"relief\", so every method renders the same");

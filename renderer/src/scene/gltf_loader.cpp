@@ -319,6 +319,7 @@ class GltfImporter {
     }
     for (size_t i = 0; i < model_.materials.size(); ++i) {
       content_.materials.push_back(materialSpec(model_.materials[i], int(i)));
+      content_.materialNames.push_back(model_.materials[i].name);
     }
     primitiveMesh_.resize(model_.meshes.size());
     for (size_t m = 0; m < model_.meshes.size(); ++m) {
@@ -740,6 +741,7 @@ class GltfImporter {
     if (defaultMaterial_ < 0) {
       defaultMaterial_ = int(content_.materials.size());
       content_.materials.push_back(json{{"type", "diffuse"}, {"color", {0.8, 0.8, 0.8}}});
+      content_.materialNames.emplace_back();
     }
     return defaultMaterial_;
   }

@@ -26,6 +26,8 @@ struct GltfContent {
   std::vector<nlohmann::json> materials;  // relief material specs; Mesh::material indexes them
   std::vector<MeshInstance> instances;    // one per (node, primitive); world transforms
   std::optional<GltfCamera> camera;       // the first node with a perspective camera
+  // The glTF name of each of `materials` ("" when unnamed), which scenes address them by.
+  std::vector<std::string> materialNames;
 };
 
 // Loads `path` (.gltf or .glb, told apart by the binary magic). Meshes are named

@@ -72,6 +72,8 @@ struct MaterialSlot {
   const Material* shaded = nullptr;     // what the renderer uses for the chosen method
   const HeightField* height = nullptr;  // scaled, null when the material has no relief
   nlohmann::json reliefSpec;            // the "relief" object as written
+  // A glTF material's normal map with no height: its only relief (base = without the map).
+  bool authoredNormalMap = false;
 };
 
 struct Scene {
@@ -84,8 +86,9 @@ struct Scene {
   CameraSettings camera;
   RenderSettings render;
 
-  bool hasRelief() const;
-  size_t triangleCount() const;  // over instances
+  bool hasRelief() const;              // a material has a height
+  bool hasAuthoredNormalMaps() const;  // a glTF material has a normal map and no height
+  size_t triangleCount() const;        // over instances
 };
 
 // Overrides from the command line, applied while loading.

@@ -3,6 +3,7 @@
 #include <fstream>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -65,6 +66,12 @@ bool Scene::hasRelief() const {
   return false;
 }
 
+bool Scene::hasAuthoredNormalMaps() const {
+  for (const auto& m : materials)
+    if (m.authoredNormalMap) return true;
+  return false;
+}
+
 size_t Scene::triangleCount() const {
   size_t n = 0;
   for (const auto& inst : instances) n += meshes[inst.mesh].triangleCount();
@@ -118,7 +125,7 @@ const std::vector<std::string> kTransformKeys = {"type",     "material", "matrix
 const std::map<std::string, std::vector<std::string>> kShapeKeys = {
     {"plane", {"size", "subdivisions", "uv_scale"}},
     {"sphere", {"radius", "segments", "rings"}},
-    {"gltf", {"file"}}};
+    {"gltf", {"file", "materials", "relief", "up", "camera"}}};
 
 // ---- small JSON readers that name the place in the file --------------------------------
 struct Reader {
@@ -214,6 +221,7 @@ class Builder {
     if (root.contains("render")) readRender(root["render"]);
     applyOverrides();
     if (root.contains("camera")) readCamera(root["camera"]);
+    cameraDeclared_ = root.contains("camera");
     if (root.contains("materials")) {
       const json& mats = root["materials"];
       if (!mats.is_object()) reader_.fail("materials", "expected an object of named materials");
@@ -243,10 +251,9 @@ class Builder {
   void fromGltf(const std::string& path) {
     applyOverrides();
     GltfContent content = loadGltf(path, scene_.resources->searchPaths());
-    addGltf(content, glm::mat4(1), "");
+    addGltf(content, glm::mat4(1), gltfMaterialSlots(json::object(), "glTF", content, path));
     if (content.camera) {
-      scene_.camera.toWorld = content.camera->toWorld;
-      scene_.camera.fovY = glm::degrees(content.camera->yfov);
+      useGltfCamera(*content.camera, glm::mat4(1));
     } else {
       frameCameraOnMeshes();
     }
@@ -290,6 +297,7 @@ class Builder {
       s.shadowTerminator = fix == "none" ? ShadowTerminatorFix::None : ShadowTerminatorFix::Hanika;
     }
     if (r.contains("relief")) {
+      reliefChosen_ = true;
       try {
         s.relief = parseReliefMethod(reader_.stringOr(r, "relief", "none", w));
       } catch (const InputError& e) {
@@ -307,6 +315,7 @@ class Builder {
     if (ov_.seed) s.seed = *ov_.seed;
     if (ov_.integrator) s.integrator = *ov_.integrator;
     if (ov_.relief) s.relief = *ov_.relief;
+    reliefChosen_ = reliefChosen_ || ov_.relief.has_value();
     if (ov_.dicingRate) s.dicingRate = s.hybridDicingRate = *ov_.dicingRate;
     // Absurd sizes are input errors, not allocations that take the machine down.
     if (s.width < 1 || s.height < 1 || s.width > kMaxSide || s.height > kMaxSide ||
@@ -471,32 +480,172 @@ class Builder {
       validateMesh(mesh);
       addMesh(std::move(mesh), toWorld);
     } else if (type == "gltf") {
-      const std::string file = scene_.resources->resolvePath(reader_.stringOr(o, "file", "", w));
-      GltfContent content = loadGltf(file, scene_.resources->searchPaths());
-      const int overrideMaterial = o.contains("material") ? materialFor(o, w) : -1;
-      addGltf(content, toWorld, "", overrideMaterial);
+      addGltfObject(o, w, toWorld);
     } else {
       reader_.fail(w + ".type", "unknown object type '" + type + "' (plane, sphere, gltf)");
     }
   }
 
-  void addGltf(GltfContent& content, const glm::mat4& toWorld, const std::string&,
-               int overrideMaterial = -1) {
-    std::vector<int> slotOfGltfMaterial(content.materials.size(), -1);
-    for (size_t i = 0; i < content.materials.size(); ++i) {
-      const std::string name = "__gltf_" + std::to_string(gltfCount_) + "_" + std::to_string(i);
-      declareMaterial(name, content.materials[i], "glTF material " + std::to_string(i));
-      slotOfGltfMaterial[i] = slotIndex(name);
+  // A glTF object: its meshes, its materials (each kept, replaced or given a relief), placed
+  // by the object's transform after the up-axis conversion, and on request its camera.
+  void addGltfObject(const json& o, const std::string& w, const glm::mat4& toWorld) {
+    const std::string file = scene_.resources->resolvePath(reader_.stringOr(o, "file", "", w));
+    GltfContent content = loadGltf(file, scene_.resources->searchPaths());
+    const glm::mat4 placed = toWorld * upAxisConversion(o, w);
+    addGltf(content, placed, gltfMaterialSlots(o, w, content, file));
+    if (!o.contains("camera")) return;
+    if (!o["camera"].is_boolean())
+      reader_.fail(w + ".camera", "expected true or false, got " + quoteJson(o["camera"]));
+    if (o["camera"].get<bool>()) lendGltfCamera(content, placed, file, w);
+  }
+
+  // "up": "z" turns a Z-up asset (Blender, 3ds Max, CAD exports) into relief's Y-up before the
+  // object's own transform: +Z → +Y and +Y → −Z, a −90° turn about X, as Blender's glTF
+  // exporter does.
+  glm::mat4 upAxisConversion(const json& o, const std::string& w) const {
+    const std::string up = reader_.stringOr(o, "up", "y", w);
+    if (up == "y") return glm::mat4(1);
+    if (up != "z") reader_.fail(w + ".up", "expected \"y\" or \"z\", got '" + up + "'");
+    return glm::mat4(glm::vec4(1, 0, 0, 0), glm::vec4(0, 0, -1, 0), glm::vec4(0, 1, 0, 0),
+                     glm::vec4(0, 0, 0, 1));
+  }
+
+  // "camera": true: the render looks through the asset's first perspective camera, placed as
+  // its meshes are. Resolution and aspect stay the render's, as for a plain glTF render.
+  void lendGltfCamera(const GltfContent& content, const glm::mat4& placed, const std::string& file,
+                      const std::string& w) {
+    if (!content.camera) reader_.fail(w + ".camera", file + " has no perspective camera to lend");
+    if (cameraDeclared_)
+      reader_.fail(w + ".camera", "the scene has a \"camera\" too: keep one of them");
+    if (!cameraLender_.empty())
+      reader_.fail(w + ".camera", cameraLender_ + " lends the camera already");
+    cameraLender_ = w;
+    useGltfCamera(*content.camera, placed);
+  }
+
+  void useGltfCamera(const GltfCamera& camera, const glm::mat4& placed) {
+    scene_.camera.toWorld = rigidCamera(placed * camera.toWorld);
+    scene_.camera.fovY = glm::degrees(camera.yfov);
+  }
+
+  // The camera keeps its position, view direction and up, without the scale or shear an
+  // object's transform may add (which would stretch the image); a rigid matrix is kept as is.
+  static glm::mat4 rigidCamera(const glm::mat4& m) {
+    const glm::mat3 linear(m);
+    const glm::mat3 gram = glm::transpose(linear) * linear;
+    float offIdentity = 0;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) offIdentity += std::abs(gram[c][r] - (c == r ? 1.0f : 0.0f));
+    if (offIdentity < 1e-5f) return m;
+    const glm::vec3 back = glm::normalize(linear[2]);
+    const glm::vec3 right = glm::normalize(glm::cross(linear[1], back));
+    const glm::vec3 up = glm::cross(back, right);
+    return glm::mat4(glm::vec4(right, 0), glm::vec4(up, 0), glm::vec4(back, 0), m[3]);
+  }
+
+  // How an object's "materials" names a glTF material: its name, or "#index" (unnamed ones).
+  static bool namesGltfMaterial(const std::string& key, const GltfContent& content, size_t i) {
+    return (!content.materialNames[i].empty() && key == content.materialNames[i]) ||
+           key == "#" + std::to_string(i);
+  }
+
+  // Every key of "materials" must name a material of the asset.
+  void checkGltfMaterialNames(const json& overrides, const GltfContent& content,
+                              const std::string& file, const std::string& w) const {
+    for (auto it = overrides.begin(); it != overrides.end(); ++it) {
+      bool found = false;
+      for (size_t i = 0; i < content.materials.size() && !found; ++i)
+        found = namesGltfMaterial(it.key(), content, i);
+      if (found) continue;
+      std::string names;
+      for (size_t i = 0; i < content.materials.size(); ++i)
+        names += (i ? ", " : "") + (content.materialNames[i].empty()
+                                        ? "#" + std::to_string(i) + " (unnamed)"
+                                        : "'" + content.materialNames[i] + "'");
+      reader_.fail(w + ".materials", "'" + it.key() + "' is not a material of " + file +
+                                         " (its materials: " + (names.empty() ? "none" : names) +
+                                         ")");
     }
-    ++gltfCount_;
+  }
+
+  // The slot each glTF material of `content` draws with: a "materials" entry for it (a scene
+  // material's name, an inline spec, or {"relief": ...} on the asset's own), else the object's
+  // "material" (all of them), else the asset's own with the object's "relief" if any (not on
+  // emissive materials: a wrapper would hide their light).
+  std::vector<int> gltfMaterialSlots(const json& o, const std::string& w,
+                                     const GltfContent& content, const std::string& file) {
+    const int replaceAll = o.contains("material") ? materialFor(o, w) : -1;
+    const json overrides = o.value("materials", json::object());
+    if (!overrides.is_object())
+      reader_.fail(w + ".materials", "expected an object of glTF material names");
+    checkGltfMaterialNames(overrides, content, file, w);
+    const json relief = o.value("relief", json());
+    const int asset = gltfCount_++;
+    std::vector<int> slots(content.materials.size(), -1);
+    bool reliefUsed = false;
+    for (size_t i = 0; i < content.materials.size(); ++i) {
+      const std::string slotName = "__gltf_" + std::to_string(asset) + "_" + std::to_string(i);
+      const std::string label = content.materialNames[i].empty()
+                                    ? "#" + std::to_string(i)
+                                    : "'" + content.materialNames[i] + "'";
+      const std::string where = w + " (" + file + ", material " + label + ")";
+      const json* entry = nullptr;
+      for (auto it = overrides.begin(); it != overrides.end() && !entry; ++it)
+        if (namesGltfMaterial(it.key(), content, i)) entry = &it.value();
+      if (entry) {
+        slots[i] = overrideSlot(*entry, content.materials[i], slotName, where);
+      } else if (replaceAll >= 0) {
+        slots[i] = replaceAll;
+      } else {
+        const bool emissive = content.materials[i].value("type", "") == "emissive";
+        slots[i] = assetSlot(content.materials[i], emissive ? json() : relief, slotName, where);
+        reliefUsed = reliefUsed || (!relief.is_null() && !emissive);
+      }
+    }
+    if (!relief.is_null() && !reliefUsed)
+      warnOnce(scene_.path + ": " + w + ".relief: no material of " + file +
+               " keeps its own (all replaced, or emissive), so the relief applies to none");
+    return slots;
+  }
+
+  // A "materials" entry: a scene material's name, an inline spec ("type": ...), or
+  // {"relief": {...}}, which keeps the asset's material and adds the relief.
+  int overrideSlot(const json& entry, const json& assetSpec, const std::string& slotName,
+                   const std::string& where) {
+    if (entry.is_string()) {
+      const int i = slotIndex(entry.get<std::string>());
+      if (i < 0) reader_.fail(where, "no material named '" + entry.get<std::string>() + "'");
+      return i;
+    }
+    if (!entry.is_object())
+      reader_.fail(where, "expected a material name, a material spec or {\"relief\": ...}, got " +
+                              quoteJson(entry));
+    if (entry.contains("type")) {
+      declareMaterial(slotName, entry, where);
+      return slotIndex(slotName);
+    }
+    warnUnknownKeys(entry, {"relief"}, scene_.path + ": " + where);
+    return assetSlot(assetSpec, entry.value("relief", json()), slotName, where);
+  }
+
+  // The asset's own material, with `relief` (null: none) over it: each relief method wraps
+  // the asset's spec as it wraps a JSON material.
+  int assetSlot(json spec, const json& relief, const std::string& slotName,
+                const std::string& where) {
+    if (!relief.is_null()) spec["relief"] = relief;
+    declareMaterial(slotName, spec, where);
+    const int slot = slotIndex(slotName);
+    if (relief.is_null()) assetSlots_.insert(slot);
+    return slot;
+  }
+
+  void addGltf(GltfContent& content, const glm::mat4& toWorld,
+               const std::vector<int>& slotOfGltfMaterial) {
     const uint32_t meshBase = uint32_t(scene_.meshes.size());
     for (auto& mesh : content.meshes) {
-      if (overrideMaterial >= 0)
-        mesh.material = overrideMaterial;
-      else
-        mesh.material = mesh.material >= 0 && size_t(mesh.material) < slotOfGltfMaterial.size()
-                            ? slotOfGltfMaterial[mesh.material]
-                            : materialFor(json::object(), "glTF default");
+      mesh.material = mesh.material >= 0 && size_t(mesh.material) < slotOfGltfMaterial.size()
+                          ? slotOfGltfMaterial[mesh.material]
+                          : materialFor(json::object(), "glTF default");
       // glTF says generated tangents SHOULD follow MikkTSpace.
       if (mesh.tangents.empty() && !mesh.uvs.empty()) computeTangentsMikk(mesh);
       scene_.meshes.push_back(std::move(mesh));
@@ -550,7 +699,10 @@ class Builder {
       const json& relief = reliefs[i];
       slot.base = res.namedMaterial(slot.name, wheres_[i]);
       slot.shaded = slot.base;
-      if (relief.is_null()) continue;
+      if (relief.is_null()) {
+        if (assetSlots_.count(int(i))) applyAuthoredNormalMap(slot, spec, wheres_[i]);
+        continue;
+      }
       slot.reliefSpec = relief;
       applyRelief(slot, spec, relief, wheres_[i] + ".relief");
     }
@@ -581,6 +733,26 @@ class Builder {
       }
       mesh.material = it->second;
     }
+  }
+
+  // A glTF material with a normal map and no height: the authored map is its only relief.
+  // `none` asked for (--relief none, render.relief, relief compare) is the base without the
+  // map; no method asked for renders the asset as authored, map included; `normal` is the
+  // map, and every other method too (with a note: there is no height to bump, march or
+  // displace), so relief compare shows the map against the base.
+  void applyAuthoredNormalMap(MaterialSlot& slot, const json& spec, const std::string& where) {
+    if (!spec.is_object() || spec.value("type", "") != "normalmap" || !spec.contains("material"))
+      return;
+    const Material* authored = slot.base;
+    slot.base = scene_.resources->material(spec["material"], where + " (without its normal map)");
+    slot.authoredNormalMap = true;
+    const ReliefMethod m = scene_.render.relief;
+    slot.shaded = m == ReliefMethod::None && reliefChosen_ ? slot.base : authored;
+    if (m != ReliefMethod::None && m != ReliefMethod::Normal)
+      warnOnce(where + ": a normal map without a height: " + reliefMethodName(m) +
+               " renders the authored normal map (nothing to displace; add a \"relief\" with "
+               "a height to the object or the material to compare " +
+               reliefMethodName(m) + ")");
   }
 
   void applyRelief(MaterialSlot& slot, const json& baseSpec, const json& relief,
@@ -743,6 +915,10 @@ class Builder {
   std::vector<std::string> wheres_;
   std::vector<MaterialSlot> extraSlots_;  // per-mesh variants of a slot (normal maps)
   int gltfCount_ = 0;
+  bool reliefChosen_ = false;    // a relief method was asked for (render.relief, --relief)
+  bool cameraDeclared_ = false;  // the scene has a "camera"
+  std::string cameraLender_;     // the glTF object whose camera the render uses
+  std::set<int> assetSlots_;     // slots holding a glTF material as authored, without relief
 };
 
 }  // namespace
