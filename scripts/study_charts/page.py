@@ -52,7 +52,26 @@ def url(path):
     return html.escape(urllib.request.pathname2url(path), quote=True)
 
 
-def run_card(directory, row, swept, time_col, error_col, on_front):
+def viewer_links(directory):
+    """viewers/viewers.json (written by relief study): run key -> its page in
+    the interactive viewer, beside its reference; {} when there is none."""
+    try:
+        with open(os.path.join(directory, "viewers", "viewers.json"),
+                  encoding="utf-8") as f:
+            links = json.load(f)
+    except (OSError, ValueError):
+        return {}
+    return links if isinstance(links, dict) else {}
+
+
+def viewer_href(link):
+    """The link as relief wrote it (already percent-encoded), escaped for
+    an attribute."""
+    return html.escape(link, quote=True)
+
+
+def run_card(directory, row, swept, time_col, error_col, on_front,
+             viewer=None):
     key = row["key"]
     image = row.get("image")
     thumb_rel = os.path.join("renders", "thumbs",
@@ -61,9 +80,10 @@ def run_card(directory, row, swept, time_col, error_col, on_front):
     if source and os.path.isfile(source):
         os.makedirs(os.path.join(directory, "renders", "thumbs"),
                     exist_ok=True)
+        target = viewer_href(viewer) if viewer else url(image)
         if make_thumbnail(source, os.path.join(directory, thumb_rel)):
-            picture = (f'<a href="{url(image)}"><img src="{url(thumb_rel)}" '
-                       f'alt="{html.escape(key)}"></a>')
+            picture = (f'<a class="thumb" href="{target}"><img '
+                       f'src="{url(thumb_rel)}" alt="{html.escape(key)}"></a>')
         else:
             picture = (f'<a href="{url(image)}"><div class="missing">'
                        'no thumbnail</div></a>')
@@ -88,8 +108,10 @@ def run_card(directory, row, swept, time_col, error_col, on_front):
                     f"<td>{html.escape(fmt(v))}</td></tr>"
                     for k, v in figures)
     cls = "run pareto" if on_front else "run"
+    name = (f'<a href="{url(image)}">{html.escape(key)}</a>' if source
+            and os.path.isfile(source) else html.escape(key))
     return (f'<div class="{cls}">{picture}<div class="key">'
-            f'{html.escape(key)}</div><table>{cells}</table></div>')
+            f'{name}</div><table>{cells}</table></div>')
 
 
 def share_dir():
@@ -179,12 +201,15 @@ def write_index(directory, name, rows, charts, summary, swept, time_col,
     parts.append('<h2 class="part">Best run under a time budget</h2>')
     parts += budget_table(summary, time_col, error_col)
     parts.append('<h2 class="part">Runs</h2>')
-    parts.append('<p class="meta">Click a thumbnail for the full render; '
+    viewers = viewer_links(directory)
+    parts.append('<p class="meta">Click a thumbnail to open the run in the '
+                 "viewer beside its reference (split, zoom, exposure, FLIP "
+                 "and mismatch overlays), its name for the full render; "
                  "a black frame marks a run on the Pareto front.</p>")
     parts.append('<div class="grid">')
     for row in rows:
         parts.append(run_card(directory, row, swept, time_col, error_col,
-                              row["key"] in front))
+                              row["key"] in front, viewers.get(row["key"])))
     parts.append("</div>")
     page = html_page("study", name, "\n".join(parts), summary)
     write_text(os.path.join(directory, "index.html"), page)

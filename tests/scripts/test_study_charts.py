@@ -347,6 +347,28 @@ class EndToEndTest(unittest.TestCase):
                   "key": "displacement_spp4_rate4_ampl1", "spp": 4,
                   "dicing_rate": 4, "time": 3, "error": 0.1}})
 
+    def test_thumbnails_open_the_viewer_when_relief_wrote_one(self):
+        rows = synthetic_rows()
+        write_csv(os.path.join(self.dir, "results.csv"), rows)
+        write_renders(self.dir, rows)
+        with open(os.path.join(self.dir, "study.json"), "w") as f:
+            json.dump({"name": "viewers"}, f)
+        viewed, plain = rows[0]["key"], rows[1]["key"]
+        os.makedirs(os.path.join(self.dir, "viewers"))
+        link = f"viewers/ampl1.html#a={viewed}&b=reference"
+        with open(os.path.join(self.dir, "viewers", "viewers.json"), "w") as f:
+            json.dump({viewed: link}, f)
+        code, out, err = run_main([self.dir, "--quiet"])
+        self.assertEqual(code, 0, err)
+        with open(os.path.join(self.dir, "index.html")) as f:
+            page = f.read()
+        escaped = link.replace("&", "&amp;")
+        self.assertIn(f'<a class="thumb" href="{escaped}"><img', page)
+        self.assertIn(f'<a href="{rows[0]["image"]}">{viewed}</a>', page)
+        # A run without a viewer page: its thumbnail opens the full render.
+        self.assertIn(f'<a class="thumb" href="{rows[1]["image"]}"><img', page)
+        self.assertIn(f'<a href="{rows[1]["image"]}">{plain}</a>', page)
+
     def test_two_scene_axes_no_displacement_and_bad_values(self):
         rows = []
         for elevation in (5, 30, 60, 90):

@@ -17,6 +17,7 @@
 #include "render/renderer.h"
 #include "study/charts.h"
 #include "study/results_file.h"
+#include "study/viewers.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -270,6 +271,7 @@ StudyOutcome finishStudy(const StudyPlan& plan, const StudyOptions& options,
                  rows, plan.runs.size(), options.outDir.c_str());
     return {true, rows, 0};
   }
+  writeStudyViewers(plan, results.rows(), options.outDir, options.quiet);
   if (!options.quiet)
     std::fprintf(stderr, "relief: %zu runs in %s/results.csv and results.json\n", rows,
                  options.outDir.c_str());

@@ -7,6 +7,8 @@
 //                 results.json is written from it at the end. .relief.lock keeps a second run
 //                 out.
 //   renders/      each run's EXR and PNG; references/ the references (reused on resume).
+//   viewers/      each scene variant's runs beside their reference in compare.html's viewer
+//                 (study/viewers.h), which index.html's thumbnails open.
 //   study.json    what the results were computed with: a restart with other settings is
 //                 refused instead of mixing incomparable rows.
 //   shards/       a shard's rows (results-I-of-N.csv) and lock, kept apart until merged.

@@ -9,7 +9,9 @@
 #include "core/output_lock.h"
 #include "scene/scene.h"
 #include "study/charts.h"
+#include "study/results_file.h"
 #include "study/study_plan.h"
+#include "study/viewers.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -104,6 +106,7 @@ int mergeStudyFolder(const std::string& folder, bool quiet, bool noCharts) {
   for (int i = 0; i < count; ++i)
     parts.push_back((dir / "shards" / ("results-" + Shard{i, count}.tag() + ".csv")).string());
   const size_t rows = mergeStudyShards(plan, dir.string(), parts);
+  writeStudyViewers(plan, ResultsFile((dir / "results.csv").string()).rows(), dir.string(), quiet);
   if (!quiet)
     std::fprintf(stderr, "relief: merged %d shards: %zu runs in %s/results.csv\n", count, rows,
                  dir.c_str());
