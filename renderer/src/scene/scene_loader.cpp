@@ -251,7 +251,7 @@ class Builder {
   void fromGltf(const std::string& path) {
     applyOverrides();
     GltfContent content = loadGltf(path, scene_.resources->searchPaths());
-    addGltf(content, glm::mat4(1), gltfMaterialSlots(json::object(), "glTF", content, path));
+    addGltf(content, glm::mat4(1), gltfMaterialSlots(json::object(), "", content, path));
     if (content.camera) {
       useGltfCamera(*content.camera, glm::mat4(1));
     } else {
@@ -588,7 +588,9 @@ class Builder {
       const std::string label = content.materialNames[i].empty()
                                     ? "#" + std::to_string(i)
                                     : "'" + content.materialNames[i] + "'";
-      const std::string where = w + " (" + file + ", material " + label + ")";
+      // A plain glTF's messages start with its path already.
+      const std::string where =
+          w.empty() ? "material " + label : w + " (" + file + ", material " + label + ")";
       const json* entry = nullptr;
       for (auto it = overrides.begin(); it != overrides.end() && !entry; ++it)
         if (namesGltfMaterial(it.key(), content, i)) entry = &it.value();
