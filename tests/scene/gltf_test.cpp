@@ -18,11 +18,13 @@
 #include "core/error.h"
 #include "scene/gltf_loader.h"
 #include "support/cli_helpers.h"
+#include "support/gltf_quad.h"
 
 namespace relief {
 namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
+using test::base64;
 
 std::vector<unsigned char> readBytes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -45,28 +47,6 @@ std::vector<unsigned char> writePng(const fs::path& file, unsigned char r, unsig
   EXPECT_TRUE(out->write_image(OIIO::TypeDesc::UINT8, pixels));
   out->close();
   return readBytes(file);
-}
-
-std::string base64(const std::vector<unsigned char>& bytes) {
-  static const char* alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t chunk = uint32_t(bytes[i]) << 16;
-    if (i + 1 < bytes.size()) chunk |= uint32_t(bytes[i + 1]) << 8;
-    if (i + 2 < bytes.size()) chunk |= bytes[i + 2];
-    out += alphabet[(chunk >> 18) & 63];
-    out += alphabet[(chunk >> 12) & 63];
-    out += i + 1 < bytes.size() ? alphabet[(chunk >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? alphabet[chunk & 63] : '=';
-  }
-  return out;
-}
-
-// Keeps each image's uri as we set it (a relative file name or a data URI).
-bool keepImageUri(const std::string*, const std::string*, const tinygltf::Image* image, bool,
-                  std::string* outUri, void*) {
-  *outUri = image->uri;
-  return true;
 }
 
 class ModelBuilder {
@@ -214,17 +194,15 @@ class GltfTest : public testing::Test {
     f.albedoPng = writePng(f.dir / "albedo.png", 200, 100, 50);
     f.normalPng = writePng(f.dir / "normal.png", 128, 128, 255);
     f.metalRoughPng = writePng(f.dir / "mr.png", 0, 128, 64);
-    // The image cache goes below $TMPDIR: keep it inside the test folder.
-    if (const char* tmp = std::getenv("TMPDIR")) savedTmpdir_ = tmp;
+    // Embedded images go to relief's cache folder, never below $TMPDIR: both inside the
+    // test folder, to see which is used.
     fs::create_directories(f.dir / "tmp");
-    setenv("TMPDIR", (f.dir / "tmp").c_str(), 1);
+    tmpdir_.emplace("TMPDIR", (f.dir / "tmp").string());
+    cache_.emplace("XDG_CACHE_HOME", (f.dir / "cache").string());
   }
   void TearDown() override {
-    if (savedTmpdir_) {
-      setenv("TMPDIR", savedTmpdir_->c_str(), 1);
-    } else {
-      unsetenv("TMPDIR");
-    }
+    cache_.reset();
+    tmpdir_.reset();
     fs::remove_all(f.dir);
   }
 
@@ -232,7 +210,7 @@ class GltfTest : public testing::Test {
     const fs::path file = f.dir / name;
     const bool binary = file.extension() == ".glb";
     tinygltf::TinyGLTF writer;
-    writer.SetImageWriter(keepImageUri, nullptr);
+    writer.SetImageWriter(test::keepImageUri, nullptr);
     EXPECT_TRUE(writer.WriteGltfSceneToFile(&model, file.string(), false, true, true, binary));
     return file;
   }
@@ -325,8 +303,8 @@ class GltfTest : public testing::Test {
     EXPECT_EQ(readBytes(mr), f.metalRoughPng);
     // External images are used in place; embedded ones (data URI, .glb) come from the cache.
     EXPECT_EQ(fs::path(albedo) == fs::absolute(f.dir / "albedo.png").lexically_normal(), !embedded);
-    EXPECT_EQ(fs::path(normal).parent_path().parent_path(), f.dir / "tmp") << normal;
-    EXPECT_EQ(fs::path(normal).parent_path().filename().string().rfind("relief-gltf-", 0), 0u);
+    EXPECT_EQ(fs::path(normal).parent_path(), f.dir / "cache" / "relief" / "gltf-images") << normal;
+    EXPECT_TRUE(fs::is_empty(f.dir / "tmp"));
     EXPECT_EQ(fs::path(normal).extension(), ".png");
     // OpenImageIO reads the cached image back with its pixels.
     auto in = OIIO::ImageInput::open(normal);
@@ -338,7 +316,7 @@ class GltfTest : public testing::Test {
   }
 
   Fixture f;
-  std::optional<std::string> savedTmpdir_;
+  std::optional<test::ScopedEnv> tmpdir_, cache_;
 };
 
 TEST_F(GltfTest, LoadsTextGltfWithExternalAndDataUriImages) {

@@ -6,13 +6,16 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <new>
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/sampler.h"  // hashCombine
 #include "core/stop.h"
+#include "scene/mesh_alpha.h"
 
 namespace relief {
 
@@ -22,6 +25,70 @@ void errorCallback(void*, RTCError code, const char* message) {
   if (code == RTC_ERROR_CANCELLED) return;  // our progress monitor asked (a stop request)
   warnOnce(std::string("Embree error ") + std::to_string(int(code)) + ": " +
            (message ? message : ""));
+}
+
+// What every query hands Embree: filters read the ray's kind and hash through it.
+struct TraceContext {
+  RTCIntersectContext embree;  // first, so Embree's context pointer is this one's
+  RayKind kind = RayKind::Secondary;
+  uint32_t rayHash = 0;
+};
+
+uint32_t floatBits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof u);
+  return u;
+}
+
+TraceContext traceContext(const glm::vec3& o, const glm::vec3& d, RayKind kind) {
+  TraceContext c;
+  rtcInitIntersectContext(&c.embree);
+  c.kind = kind;
+  uint32_t h = 0x2c1b3c6du;
+  for (float f : {o.x, o.y, o.z, d.x, d.y, d.z}) h = hashCombine(h, floatBits(f));
+  c.rayHash = h;
+  return c;
+}
+
+// Drops the hits a mesh lets through: back faces for camera rays on single-sided meshes,
+// and cut-out texels (MeshAlpha). The ray and the mesh are in the same space (an instance's
+// object space for prototypes), so the facing test is the mesh's own winding.
+void filterHits(const RTCFilterFunctionNArguments* args) {
+  const auto* context = reinterpret_cast<const TraceContext*>(args->context);
+  const Mesh& mesh = *static_cast<const Mesh*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+    if (context->kind == RayKind::Camera && !mesh.doubleSided) {
+      const uint32_t* v = &mesh.indices[3 * size_t(prim)];
+      const glm::vec3 p0 = mesh.positions[v[0]];
+      const glm::vec3 n = glm::cross(mesh.positions[v[1]] - p0, mesh.positions[v[2]] - p0);
+      const glm::vec3 d(RTCRayN_dir_x(args->ray, args->N, i), RTCRayN_dir_y(args->ray, args->N, i),
+                        RTCRayN_dir_z(args->ray, args->N, i));
+      if (glm::dot(d, n) > 0) {
+        args->valid[i] = 0;
+        continue;
+      }
+    }
+    if (!mesh.alpha.cutsOut()) continue;
+    const uint32_t h = hashCombine(
+        hashCombine(hashCombine(context->rayHash, RTCHitN_instID(args->hit, args->N, i, 0)),
+                    RTCHitN_geomID(args->hit, args->N, i)),
+        prim);
+    const float u = float(h >> 8) * (1.0f / 16777216.0f);  // [0, 1) from 24 bits
+    if (!keepsHit(mesh, prim, RTCHitN_u(args->hit, args->N, i), RTCHitN_v(args->hit, args->N, i),
+                  u))
+      args->valid[i] = 0;
+  }
+}
+
+// Only meshes that need them get filters: Embree calls none for the others.
+void attachFilters(RTCGeometry g, const Mesh& mesh) {
+  if (!mesh.alpha.cutsOut() && mesh.doubleSided) return;
+  rtcSetGeometryUserData(g, const_cast<Mesh*>(&mesh));
+  rtcSetGeometryIntersectFilterFunction(g, filterHits);
+  // Shadow rays see both sides: only a cut-out needs their filter.
+  if (mesh.alpha.cutsOut()) rtcSetGeometryOccludedFilterFunction(g, filterHits);
 }
 
 RTCGeometry makeTriangles(RTCDevice device, const Mesh& mesh) {
@@ -35,20 +102,20 @@ RTCGeometry makeTriangles(RTCDevice device, const Mesh& mesh) {
                                mesh.positions.data(), 0, sizeof(glm::vec3), mesh.positions.size());
     rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, mesh.indices.data(),
                                0, 3 * sizeof(uint32_t), mesh.triangleCount());
-    rtcCommitGeometry(g);
-    return g;
+  } else {
+    // Copied into Embree-owned buffers, which Embree pads as its SIMD loads need.
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) {
+      v[3 * i] = mesh.positions[i].x;
+      v[3 * i + 1] = mesh.positions[i].y;
+      v[3 * i + 2] = mesh.positions[i].z;
+    }
+    auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangleCount()));
+    std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
   }
-  // Copied into Embree-owned buffers, which Embree pads as its SIMD loads need.
-  auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-      g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-  for (size_t i = 0; i < mesh.positions.size(); ++i) {
-    v[3 * i] = mesh.positions[i].x;
-    v[3 * i + 1] = mesh.positions[i].y;
-    v[3 * i + 2] = mesh.positions[i].z;
-  }
-  auto* idx = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
-      g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangleCount()));
-  std::copy(mesh.indices.begin(), mesh.indices.end(), idx);
+  attachFilters(g, mesh);
   rtcCommitGeometry(g);
   return g;
 }
@@ -66,6 +133,10 @@ EmbreeAccel::EmbreeAccel(const SceneGeometry& geometry, const AccelOptions& opti
   if (!device_)
     throw std::runtime_error("cannot create an Embree device with config '" + config + "'");
   rtcSetDeviceErrorFunction(device_, errorCallback, nullptr);
+  if (!rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_FILTER_FUNCTION_SUPPORTED))
+    warnOnce(
+        "this Embree was built without filter functions: alpha cut-outs render opaque and "
+        "single-sided meshes show their back faces");
   rtcSetDeviceMemoryMonitorFunction(
       device_,
       [](void* user, ssize_t bytes, bool) {
@@ -187,13 +258,12 @@ bool anyHit(RTCScene scene, RTCIntersectContext* context, RTCRay* r) {
 
 }  // namespace
 
-bool EmbreeAccel::intersect(const Ray& ray, Hit* hit) const {
-  if (recording_) recording_->add({ray.o, ray.tMin, ray.d, ray.tMax, false});
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+bool EmbreeAccel::intersect(const Ray& ray, Hit* hit, RayKind kind) const {
+  if (recording_) recording_->add({ray.o, ray.tMin, ray.d, ray.tMax, false, kind});
+  TraceContext context = traceContext(ray.o, ray.d, kind);
   RTCRayHit rh;
   rh.ray = embreeRay(ray.o, ray.d, ray.tMin, ray.tMax);
-  if (!closestHit(scene_, &context, &rh)) return false;
+  if (!closestHit(scene_, &context.embree, &rh)) return false;
   hit->t = rh.ray.tfar;
   hit->record = rh.hit.instID[0] != RTC_INVALID_GEOMETRY_ID ? rh.hit.instID[0] : rh.hit.geomID;
   hit->prim = rh.hit.primID;
@@ -204,10 +274,9 @@ bool EmbreeAccel::intersect(const Ray& ray, Hit* hit) const {
 
 bool EmbreeAccel::occluded(const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) const {
   if (recording_) recording_->add({o, tMin, d, tMax, true});
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  TraceContext context = traceContext(o, d, RayKind::Secondary);
   RTCRay r = embreeRay(o, d, tMin, tMax);
-  return anyHit(scene_, &context, &r);
+  return anyHit(scene_, &context.embree, &r);
 }
 
 std::vector<RayRecording::Query> RayRecording::all() const {
@@ -225,14 +294,14 @@ double EmbreeAccel::replaySeconds(const std::vector<RayRecording::Query>& querie
     tbb::parallel_for(tbb::blocked_range<size_t>(0, queries.size(), 4096),
                       [&](const tbb::blocked_range<size_t>& range) {
                         uint64_t n = 0;
-                        RTCIntersectContext context;
-                        rtcInitIntersectContext(&context);
                         for (size_t i = range.begin(); i != range.end(); ++i) {
                           const RayRecording::Query& q = queries[i];
+                          // As the render traced it: its filters see the same context.
+                          TraceContext context = traceContext(q.o, q.d, q.kind);
                           RTCRayHit rh;
                           rh.ray = embreeRay(q.o, q.d, q.tMin, q.tMax);
-                          n += q.occlusion ? anyHit(scene_, &context, &rh.ray)
-                                           : closestHit(scene_, &context, &rh);
+                          n += q.occlusion ? anyHit(scene_, &context.embree, &rh.ray)
+                                           : closestHit(scene_, &context.embree, &rh);
                         }
                         hits += n;  // keeps the queries' results alive
                       });

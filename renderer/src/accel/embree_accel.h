@@ -14,6 +14,10 @@
 
 namespace relief {
 
+// Camera rays also pass through the back faces of single-sided meshes (glTF doubleSided
+// false); every other ray sees both sides, or a path tracer would leak light through them.
+enum class RayKind : uint8_t { Camera, Secondary };
+
 struct AccelOptions {
   // Embree device config. "isa=avx2" measured faster than the AVX-512 default on dense
   // meshes on the reference machine; RELIEF_EMBREE_CONFIG overrides.
@@ -41,6 +45,7 @@ class RayRecording {
     glm::vec3 d;
     float tMax;
     bool occlusion;  // rtcOccluded1 (shadow rays) rather than rtcIntersect1
+    RayKind kind = RayKind::Secondary;
   };
   void add(const Query& q) { perThread_.local().push_back(q); }
   std::vector<Query> all() const;  // every thread's queries, one thread after another
@@ -56,7 +61,10 @@ class EmbreeAccel {
   EmbreeAccel(const EmbreeAccel&) = delete;
   EmbreeAccel& operator=(const EmbreeAccel&) = delete;
 
-  bool intersect(const Ray& ray, Hit* hit) const;
+  // Meshes that cut out (MeshAlpha) or are single-sided have Embree filter callbacks that drop
+  // the hits they let through; other meshes have none, and pay nothing. A BLEND surface's
+  // choice is a hash of the ray and the primitive: the same ray always makes the same one.
+  bool intersect(const Ray& ray, Hit* hit, RayKind kind = RayKind::Secondary) const;
   bool occluded(const glm::vec3& o, const glm::vec3& d, float tMin, float tMax) const;
 
   // While set, every intersect/occluded call is also added to `recording` (null: stop).

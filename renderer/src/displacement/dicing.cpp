@@ -745,6 +745,9 @@ class Dicer {
     ctx_.budget = budget;
     out_.name = base.name + " (diced)";
     out_.material = base.material;
+    // The displaced surface keeps the base's cut-out and culling (its UVs are interpolated).
+    out_.alpha = base.alpha;
+    out_.doubleSided = base.doubleSided;
     out_.positions = base.positions;
     out_.normals = base.normals;
     out_.uvs = base.uvs;

@@ -12,8 +12,8 @@ std::unique_ptr<Integrator> makeIntegrator(const std::string& name, const Render
   return makePathIntegrator(ctx);
 }
 
-bool Integrator::trace(const Ray& ray, Arena& arena, SurfaceInfo* out) const {
-  if (!ctx_.accel.intersect(ray, &out->hit)) return false;
+bool Integrator::trace(const Ray& ray, Arena& arena, SurfaceInfo* out, RayKind kind) const {
+  if (!ctx_.accel.intersect(ray, &out->hit, kind)) return false;
   ctx_.geometry.shadingPoint(out->hit, ray, &out->sp);
   out->record = &ctx_.geometry.records()[out->hit.record];
   out->material = nullptr;

@@ -48,7 +48,9 @@ class Integrator {
     const Material* material = nullptr;
     const Bsdf* bsdf = nullptr;
   };
-  bool trace(const Ray& ray, Arena& arena, SurfaceInfo* out) const;
+  // `kind`: the camera ray (depth 0) culls single-sided back faces (EmbreeAccel::intersect).
+  bool trace(const Ray& ray, Arena& arena, SurfaceInfo* out,
+             RayKind kind = RayKind::Secondary) const;
   // Radiance emitted at the hit toward the ray's origin.
   Color emitted(const SurfaceInfo& s) const;
   // The ray leaving the surface along wi, with a cone that has grown by `extraSpread`.

@@ -24,7 +24,7 @@ class PathIntegrator final : public Integrator {
     for (int depth = 0;; ++depth) {
       ++(depth == 0 ? counts.camera : counts.bounce);
       SurfaceInfo s;
-      if (!trace(ray, arena, &s)) {
+      if (!trace(ray, arena, &s, depth == 0 ? RayKind::Camera : RayKind::Secondary)) {
         const Color Le = ctx_.lights.escaped(ray.d);
         if (!isBlack(Le)) {
           float w = 1;

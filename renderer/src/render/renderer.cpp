@@ -227,7 +227,7 @@ SurfaceSample Renderer::surfaceAt(int x, int y) const {
   SurfaceSample s;
   const Ray ray = camera_.generate(float(x) + 0.5f, float(y) + 0.5f);
   Hit hit;
-  if (!accel_->intersect(ray, &hit)) return s;
+  if (!accel_->intersect(ray, &hit, RayKind::Camera)) return s;
   ShadingPoint sp;
   geometry_->shadingPoint(hit, ray, &sp);
   s.id = geometry_->records()[hit.record].objectId + 1;
@@ -251,7 +251,7 @@ double Renderer::rawCameraRays(int spp, uint64_t* rays) {
                   jy = float(h >> 16) * (1.0f / 65536.0f);
       const Ray ray = camera_.generate(float(x) + jx, float(y) + jy);
       Hit hit;
-      n += accel_->intersect(ray, &hit) ? 1 : 0;  // keep the result alive
+      n += accel_->intersect(ray, &hit, RayKind::Camera) ? 1 : 0;  // keep the result alive
     }
   });
   const double seconds =

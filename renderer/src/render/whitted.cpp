@@ -20,7 +20,7 @@ class WhittedIntegrator final : public Integrator {
     for (int depth = 0; depth < maxDepth; ++depth) {
       ++(depth == 0 ? counts.camera : counts.bounce);
       SurfaceInfo s;
-      if (!trace(ray, arena, &s)) {
+      if (!trace(ray, arena, &s, depth == 0 ? RayKind::Camera : RayKind::Secondary)) {
         out.L += beta * ctx_.lights.escaped(ray.d);
         break;
       }

@@ -4,7 +4,7 @@
 # The default scene (scenes/default.json) is compiled in: `relief render` with no scene works
 # from any folder and from an installed relief.
 relief_layer(scene
-  SOURCES gltf_loader.cpp mesh.cpp mesh_normal_map.cpp procedural.cpp relief_methods.cpp
+  SOURCES gltf_loader.cpp mesh.cpp mesh_alpha.cpp mesh_normal_map.cpp procedural.cpp relief_methods.cpp
           resources.cpp scene_loader.cpp scene_request.cpp surface.cpp tangents.cpp
   LAYERS textures plugins image core
   LIBRARIES TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO TBB::tbb)

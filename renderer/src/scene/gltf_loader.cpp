@@ -8,9 +8,9 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <tiny_gltf.h>
-#include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -26,8 +26,8 @@
 
 #include "core/atomic_file.h"
 #include "core/error.h"
-#include "core/hash.h"
 #include "core/json_checks.h"
+#include "textures/textures.h"
 
 namespace relief {
 namespace fs = std::filesystem;
@@ -70,6 +70,70 @@ std::string extensionFor(const std::string& mimeType, const std::vector<unsigned
   if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG", 4) == 0) return "png";
   if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) return "jpg";
   return "bin";
+}
+
+// The embedded-image cache: <relief cache>/gltf-images/<hash of the bytes>.<ext>. Named by
+// content, so the same image embedded twice (in one file or several) is one file, and so one
+// TextureSystem handle and one MIP pyramid; bounded by age and size (pruneImageCache).
+constexpr auto kImageCacheMaxAge = std::chrono::hours(24 * 30);
+constexpr uintmax_t kImageCacheMaxBytes = uintmax_t(512) << 20;
+// Younger entries are never pruned for size: another relief may be about to read them.
+constexpr auto kImageCacheMinAge = std::chrono::hours(1);
+
+bool fileHoldsBytes(const fs::path& file, const std::vector<unsigned char>& bytes) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec) || fs::file_size(file, ec) != bytes.size()) return false;
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> stored(bytes.size());
+  return in.read(reinterpret_cast<char*>(stored.data()), std::streamsize(stored.size())) &&
+         stored == bytes;
+}
+
+// Removes entries older than kImageCacheMaxAge, then the oldest until the folder holds at most
+// kImageCacheMaxBytes (sparing those younger than kImageCacheMinAge).
+void pruneImageCache(const fs::path& dir) {
+  struct Entry {
+    fs::path file;
+    fs::file_time_type time;
+    uintmax_t bytes;
+  };
+  std::vector<Entry> entries;
+  std::error_code ec;
+  const auto now = fs::file_time_type::clock::now();
+  for (const auto& item : fs::directory_iterator(dir, ec)) {
+    if (!item.is_regular_file(ec)) continue;
+    const auto time = item.last_write_time(ec);
+    if (ec) continue;
+    if (now - time > kImageCacheMaxAge) {
+      fs::remove(item.path(), ec);
+      continue;
+    }
+    entries.push_back({item.path(), time, item.file_size(ec)});
+  }
+  uintmax_t total = 0;
+  for (const Entry& e : entries) total += e.bytes;
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.time < b.time; });
+  for (const Entry& e : entries) {
+    if (total <= kImageCacheMaxBytes || now - e.time < kImageCacheMinAge) break;
+    if (fs::remove(e.file, ec)) total -= e.bytes;
+  }
+}
+
+// The cache file holding `bytes`, written (atomically: a concurrent render sees it whole or
+// not at all) when it is missing or differs.
+fs::path cachedEmbeddedImage(const std::vector<unsigned char>& bytes, const std::string& ext) {
+  const fs::path dir = reliefCacheDir("gltf-images");
+  const std::string_view view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  const fs::path file = dir / (hexHash(std::string(view)) + "." + ext);
+  // An entry in use is renewed at half its age limit, so pruning never takes it mid-render.
+  // (Renewing changes its version key: its linear sRGB copy is remade then, once.)
+  std::error_code ec;
+  const auto age = fs::file_time_type::clock::now() - fs::last_write_time(file, ec);
+  if (!ec && age < kImageCacheMaxAge / 2 && fileHoldsBytes(file, bytes)) return file;
+  writeFileAtomically(file.string(), view);
+  pruneImageCache(dir);
+  return file;
 }
 
 // How tinygltf decodes a URI before it asks for the file ('+' is a space, as in a query).
@@ -320,6 +384,8 @@ class GltfImporter {
     for (size_t i = 0; i < model_.materials.size(); ++i) {
       content_.materials.push_back(materialSpec(model_.materials[i], int(i)));
     }
+    for (size_t i = 0; i < model_.materials.size(); ++i)
+      materialAlpha_.push_back(alphaOf(model_.materials[i], int(i)));
     primitiveMesh_.resize(model_.meshes.size());
     for (size_t m = 0; m < model_.meshes.size(); ++m) {
       primitiveMesh_[m].assign(model_.meshes[m].primitives.size(), kNotLoaded);
@@ -674,8 +740,11 @@ class GltfImporter {
              ", which does not exist");
       }
       mesh.material = primitive.material;
+      mesh.alpha = materialAlpha_[size_t(primitive.material)];
+      mesh.doubleSided = model_.materials[size_t(primitive.material)].doubleSided;
     } else {
       mesh.material = defaultMaterial();
+      mesh.doubleSided = false;  // glTF's default material is single-sided
     }
 
     validateMesh(mesh);
@@ -794,9 +863,11 @@ class GltfImporter {
       if (file.empty()) fail("image " + std::to_string(index) + " has an unchecked URI");
     } else {
       if (image.image.empty()) fail("image " + std::to_string(index) + " has no data");
-      file = cacheFolder() /
-             ("image" + std::to_string(index) + "." + extensionFor(image.mimeType, image.image));
-      writeOnce(file, image.image);
+      try {
+        file = cachedEmbeddedImage(image.image, extensionFor(image.mimeType, image.image));
+      } catch (const std::exception& e) {
+        fail("image " + std::to_string(index) + ": cannot cache the embedded image: " + e.what());
+      }
     }
     std::error_code ec;
     fs::path absolute = fs::absolute(file, ec);
@@ -804,37 +875,33 @@ class GltfImporter {
     return imagePaths_[index];
   }
 
-  // Per source file and version, so that an edited model never reuses stale images.
-  fs::path cacheFolder() {
-    if (!cacheFolder_.empty()) return cacheFolder_;
-    std::error_code ec;
-    const fs::path source = fs::absolute(path_, ec).lexically_normal();
-    const auto size = fs::file_size(path_, ec);
-    const auto mtime = fs::last_write_time(path_, ec).time_since_epoch().count();
-    const uint64_t hash =
-        fnv1a64(source.string() + "|" + std::to_string(size) + "|" + std::to_string(int64_t(mtime)),
-                kStoredHashBasis);
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
-    fs::path base = fs::temp_directory_path(ec);
-    if (ec) base = "/tmp";
-    cacheFolder_ = base / (std::string("relief-gltf-") + hex);
-    fs::create_directories(cacheFolder_, ec);
-    if (ec)
-      fail("cannot create the image cache folder " + cacheFolder_.string() + ": " + ec.message());
-    return cacheFolder_;
-  }
-
-  void writeOnce(const fs::path& file, const std::vector<unsigned char>& bytes) const {
-    std::error_code ec;
-    if (fs::is_regular_file(file, ec) && fs::file_size(file, ec) == bytes.size()) return;
-    // Written atomically, so a concurrent render never opens a half-written image.
-    try {
-      const std::string_view view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
-      writeFileAtomically(file.string(), view);
-    } catch (const std::exception& e) {
-      fail(std::string("cannot write the embedded image: ") + e.what());
+  // alphaMode, alphaCutoff and the alpha of baseColorFactor × baseColorTexture.
+  MeshAlpha alphaOf(const tinygltf::Material& material, int index) {
+    const std::string what = "material " + std::to_string(index) +
+                             (material.name.empty() ? "" : " '" + material.name + "'");
+    MeshAlpha alpha;
+    if (material.alphaMode == "MASK") {
+      alpha.mode = MeshAlpha::Mode::Mask;
+    } else if (material.alphaMode == "BLEND") {
+      alpha.mode = MeshAlpha::Mode::Blend;
+    } else {
+      if (material.alphaMode != "OPAQUE" && !material.alphaMode.empty())
+        warn(what + ": unknown alphaMode '" + material.alphaMode + "'; drawn opaque");
+      return alpha;
     }
+    if (!(material.alphaCutoff >= 0) || !std::isfinite(material.alphaCutoff))
+      fail(what + ": alphaCutoff must be a finite number >= 0");
+    alpha.cutoff = float(material.alphaCutoff);
+    const std::vector<double>& factor = material.pbrMetallicRoughness.baseColorFactor;
+    alpha.factor = factor.size() == 4 ? float(factor[3]) : 1.0f;
+    if (!std::isfinite(alpha.factor)) fail(what + ": baseColorFactor's alpha is not finite");
+    const tinygltf::TextureInfo& base = material.pbrMetallicRoughness.baseColorTexture;
+    if (base.index >= 0) {
+      alpha.textureSpec =
+          textureSpec(base.index, base.texCoord, base.extensions, what + " baseColorTexture");
+      alpha.texCoord = base.texCoord;
+    }
+    return alpha;
   }
 
   // Mean of the metallicRoughness texture's blue channel (metalness), used only to choose
@@ -923,8 +990,6 @@ class GltfImporter {
           {"type", "emissive"},
           {"radiance", {emissive[0] * strength, emissive[1] * strength, emissive[2] * strength}}};
     }
-    if (material.alphaMode != "OPAQUE")
-      warn(what + ": alphaMode " + material.alphaMode + " is ignored");
     return spec;
   }
 
@@ -934,7 +999,7 @@ class GltfImporter {
   GltfContent content_;
   std::vector<std::vector<int64_t>> primitiveMesh_;  // → content_.meshes, or kSkipped
   std::vector<std::string> imagePaths_;
-  fs::path cacheFolder_;
+  std::vector<MeshAlpha> materialAlpha_;  // per glTF material
   int defaultMaterial_ = -1;
 };
 

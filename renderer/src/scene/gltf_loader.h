@@ -38,10 +38,29 @@ struct GltfContent {
 // C is baseColorFactor (rgb) or {"texture": file} when a baseColorTexture exists; R is
 // roughnessFactor (glTF's perceptual roughness, unchanged) or {"texture": file,
 // "channel": 1}. With a metallicRoughnessTexture the metallic decision uses
-// metallicFactor × the texture's mean blue channel. Texture files are absolute paths;
-// images embedded in a .glb or as data URIs are written once to
-// $TMPDIR/relief-gltf-<hash of path, size and mtime>/image<N>.<ext>. Sampler wrap modes map
-// to "wrap": "periodic" | "clamp" | "mirror".
+// metallicFactor × the texture's mean blue channel. Texture files are absolute paths.
+//
+// Images embedded in a .glb or as data: URIs are written once to relief's cache folder,
+// <$XDG_CACHE_HOME or ~/.cache>/relief/gltf-images/<hash of the bytes>.<ext>
+// (textures.h reliefCacheDir), never to the system temp folder, and read from there through
+// the same texture path as any file: the sRGB linearisation, the MIP cache and the
+// TextureSystem key on file names, so one code path serves both (OIIO's in-memory IOProxy
+// would need a second one). Named by content, the same image embedded twice (in one file or
+// in several) is one file and is loaded once. Entries unchanged for 30 days are removed, and
+// the oldest beyond 512 MiB; an entry in use is renewed after 15 days, so it is never pruned
+// while a render may read it. Sampler wrap modes map to "wrap": "periodic" | "clamp" | "mirror".
+//
+// Per mesh (Mesh::alpha, Mesh::doubleSided; scene/mesh_alpha.h), from its material:
+//   alphaMode MASK  → the surface is cut out where alpha < alphaCutoff (default 0.5);
+//   alphaMode BLEND → stochastic transparency: a ray passes with probability 1 − alpha;
+//   alpha = baseColorFactor.a × the baseColorTexture's alpha (read at TEXCOORD_0).
+// The cut-out applies to every ray (camera, shadow, bounce), through the accelerator's filter
+// callbacks. doubleSided false (glTF's default, and the default material's): camera rays pass
+// through back faces (seen from the side the counter-clockwise winding faces away from, after
+// the node transform, mirrored ones included); shadow and bounce rays see both sides, as
+// culling them would let light leak through closed single-sided models. Light sampling of
+// emissive meshes ignores the cut-out. Both belong to the mesh, so a scene that gives the
+// glTF object another "material" keeps them.
 // Throws InputError naming the file: missing or unreadable, malformed JSON or binary (with
 // tinygltf's message), accessors outside their buffers, invalid geometry.
 // External files (buffer and image URIs) are read only from the glTF's folder and the

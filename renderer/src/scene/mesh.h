@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "scene/mesh_alpha.h"
+
 namespace relief {
 
 struct Mesh {
@@ -18,6 +20,10 @@ struct Mesh {
   // relief, which the hybrid method's bump takes off its own).
   std::vector<float> heights;
   int material = -1;  // index into Scene::materials
+  // Cut-outs and culling (scene/mesh_alpha.h). They belong to the mesh, so a scene that gives
+  // a glTF object another material keeps its leaves' shapes.
+  MeshAlpha alpha;
+  bool doubleSided = true;  // false: camera rays pass through its back faces (glTF)
 
   size_t triangleCount() const { return indices.size() / 3; }
   size_t vertexCount() const { return positions.size(); }

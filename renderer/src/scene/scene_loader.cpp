@@ -557,6 +557,24 @@ class Builder {
     for (auto& slot : extraSlots_) scene_.materials.push_back(std::move(slot));
     extraSlots_.clear();
     skipReliefWithoutUvs();
+    openAlphaTextures();
+  }
+
+  // Cut-out meshes' alpha textures (the baseColorTexture, opened as colour so its lookups share
+  // the colour texture's image; alpha is never decoded), one Texture per spec.
+  void openAlphaTextures() {
+    std::map<std::string, const Texture*> opened;
+    for (auto& mesh : scene_.meshes) {
+      MeshAlpha& alpha = mesh.alpha;
+      if (!alpha.cutsOut() || alpha.textureSpec.is_null()) continue;
+      if (alpha.texCoord != 0)
+        warnOnce(mesh.name + ": the alpha texture uses TEXCOORD_" + std::to_string(alpha.texCoord) +
+                 "; using TEXCOORD_0");
+      const Texture*& texture = opened[alpha.textureSpec.dump()];
+      if (!texture)
+        texture = scene_.resources->texture(alpha.textureSpec, true, mesh.name + " alpha");
+      alpha.texture = texture;
+    }
   }
 
   // A relief needs texture coordinates. A mesh without them gets its material without the
