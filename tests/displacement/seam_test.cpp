@@ -24,6 +24,7 @@ constexpr float kOrigin[6][2] = {{0.0f, 0.0f}, {0.5f, 0.0f}, {0.0f, 0.5f},
 
 GltfMeshData islandCube() {
   GltfMeshData cube = cubeMesh(0.5f);
+  cube.doubleSided = true;  // seen from inside
   const glm::vec2 corner[4] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
   for (int f = 0; f < 6; ++f)
     for (int c = 0; c < 4; ++c)

@@ -381,6 +381,12 @@ void writeGltf(const fs::path& file, const GltfMeshData& mesh, bool binary) {
   model.accessors.push_back(indices);
   primitive.indices = int(model.accessors.size() - 1);
 
+  if (mesh.doubleSided) {
+    tinygltf::Material material;
+    material.doubleSided = true;
+    model.materials.push_back(material);
+    primitive.material = 0;
+  }
   tinygltf::Mesh gltfMesh;
   gltfMesh.name = "test mesh";
   gltfMesh.primitives.push_back(primitive);

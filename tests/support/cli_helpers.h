@@ -153,6 +153,9 @@ struct GltfMeshData {
   std::vector<glm::vec2> uvs;      // empty or one per position (TEXCOORD_0)
   std::vector<uint32_t> indices;
   std::vector<glm::mat4> nodes;  // one node per matrix, all drawing the mesh; empty: one, identity
+  // true: a material with doubleSided, for views from inside (glTF culls single-sided back faces
+  // for the camera, and a mesh without a material is single-sided).
+  bool doubleSided = false;
 };
 
 // One mesh, its node(s), no camera, no lights, no material. `binary` selects .glb; a .gltf
