@@ -257,8 +257,9 @@ inline float roughnessToAlpha(float roughness) {
 // ---------------------------------------------------------------------------------------
 // Plugin conveniences.
 
-// A texture lookup at the shading point's UV and footprint.
+// A texture lookup at the shading point's UV and footprint, in the UV set the texture uses.
 inline vec4 lookup(const Texture& texture, const ShadingPoint& sp) {
+  if (texture.texCoordSet() == 1) return texture.eval(sp.uv1, sp.duv1dx, sp.duv1dy);
   return texture.eval(sp.uv, sp.duvdx(), sp.duvdy());
 }
 

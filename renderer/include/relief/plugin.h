@@ -46,7 +46,9 @@ namespace relief {
 
 // 2: HeightField::evalWithGradient and range, ShadingPoint::geometryHeight.
 // 3: PluginInfo's parameter table and scene example (ParamDoc, ParamGroup).
-inline constexpr int kPluginApiVersion = 3;
+// 4: ShadingPoint::color (glTF COLOR_0) and uv1 with its footprint (TEXCOORD_1);
+//    Texture::texCoordSet, which bsdf::lookup follows.
+inline constexpr int kPluginApiVersion = 4;
 
 using glm::vec2;
 using glm::vec3;
@@ -150,6 +152,10 @@ struct ShadingPoint {
   vec2 uv{0};
   bool hasUV = false;
   vec4 tangent{0};  // per-vertex tangent (xyz, handedness w = ±1); w == 0 when absent
+  vec4 color{1};    // interpolated vertex colour (glTF COLOR_0, linear RGBA); 1 when absent
+  // The second UV set (glTF TEXCOORD_1) and its footprint; uv and its footprint when absent.
+  vec2 uv1{0};
+  vec2 duv1dx{0}, duv1dy{0};
 
   // Ray differentials mapped onto the surface (pbrt's dpdx, dudx, ...). When a ray carries
   // none, hasDifferentials is false and the values are 0.
@@ -238,11 +244,14 @@ class LocalBsdf : public Bsdf {
 
 // Filtered texture lookup. `duvdx`/`duvdy` are the footprint of a pixel in UV (zero for a
 // point lookup). Returns RGBA; single-channel textures replicate into RGB, alpha = 1.
+// texCoordSet: the UV set the texture is mapped by (0: ShadingPoint::uv, 1: uv1), which
+// bsdf::lookup follows; eval itself takes whichever UV it is given.
 class Texture {
  public:
   virtual ~Texture() = default;
   virtual vec4 eval(const vec2& uv, const vec2& duvdx, const vec2& duvdy) const = 0;
   virtual bool isConstant() const { return false; }
+  virtual int texCoordSet() const { return 0; }
 };
 
 // A scalar height field h(u, v) in scene units (the relief's `scale` is already applied).

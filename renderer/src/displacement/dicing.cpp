@@ -105,6 +105,8 @@ enum class State : uint8_t { Undecided, Split, Kept, AtMaxDepth };
 struct Vertex {
   glm::vec2 uv{0};
   glm::vec3 normal{0};
+  glm::vec4 color{1};  // the base's vertex colours and second UVs, interpolated like uv
+  glm::vec2 uv1{0};
   glm::vec3 position{0}, direction{0}, displaced{0};
   float height = 0;
 };
@@ -160,6 +162,8 @@ struct VertexOut {
   glm::vec3 position, normal;
   glm::vec2 uv;
   float height;
+  glm::vec4 color;
+  glm::vec2 uv1;
 };
 
 // A facet's normals, before and after displacing, for a corner on the piece's boundary.
@@ -217,6 +221,8 @@ struct Context {
   DicingOptions options;
   float feature = 0;
   bool normals = true;  // the base has normals (else the result has none)
+  bool colors = false;  // the base has vertex colours (COLOR_0), and so has the result
+  bool uvs1 = false;    // the base has a second UV set (TEXCOORD_1), and so has the result
   bool report = false;  // collect the achieved edge lengths
   size_t budget = 0;
 
@@ -446,6 +452,8 @@ class PieceDicer {
     const Vertex a = verts_[i], b = verts_[j];
     Vertex m;
     m.uv = 0.5f * (a.uv + b.uv);
+    m.color = 0.5f * (a.color + b.color);
+    m.uv1 = 0.5f * (a.uv1 + b.uv1);
     m.normal = 0.5f * (a.normal + b.normal);
     // The welded midpoint, from the welded ends (bit-identical for every copy).
     m.position = 0.5f * (a.position + b.position);
@@ -615,8 +623,8 @@ class PieceDicer {
     plan_->pieces.push_back(p);
     // Every vertex made so far is one the plan hands on, in the order it made them.
     for (size_t v = plan_->vertices.size() + 3; v < verts_.size(); ++v)
-      plan_->vertices.push_back(
-          {verts_[v].displaced, verts_[v].normal, verts_[v].uv, verts_[v].height});
+      plan_->vertices.push_back({verts_[v].displaced, verts_[v].normal, verts_[v].uv,
+                                 verts_[v].height, verts_[v].color, verts_[v].uv1});
   }
 
   // Output vertices; shading normals of the points inside the piece (every facet around them
@@ -653,7 +661,7 @@ class PieceDicer {
       glm::vec3 normal = x.normal;
       if (ctx_.normals && !boundary_[v])
         normal = finalNormal(x.normal, unit(flat[v]), unit(bumped[v]));
-      out_->vertices.push_back({x.displaced, normal, x.uv, x.height});
+      out_->vertices.push_back({x.displaced, normal, x.uv, x.height, x.color, x.uv1});
     }
     out_->scratchBytes = scratchBytes() + capacityBytes(flat) + capacityBytes(bumped);
   }
@@ -741,6 +749,8 @@ class Dicer {
     ctx_.options.maxDepth = std::clamp(options.maxDepth, 0, kMaxHalvings);
     ctx_.feature = std::max(height.featureSize(), 1e-7f);
     ctx_.normals = !base.normals.empty();
+    ctx_.colors = !base.colors.empty();
+    ctx_.uvs1 = !base.uvs1.empty();
     ctx_.report = report;
     ctx_.budget = budget;
     out_.name = base.name + " (diced)";
@@ -748,6 +758,8 @@ class Dicer {
     out_.positions = base.positions;
     out_.normals = base.normals;
     out_.uvs = base.uvs;
+    out_.colors = base.colors;
+    out_.uvs1 = base.uvs1;
     if (out_.uvs.empty()) out_.uvs.assign(base.positions.size(), glm::vec2(0));
     if (!ctx_.normals) out_.normals = weldedVertexNormals(base);
     weldBase();
@@ -906,6 +918,8 @@ class Dicer {
       if (canon_[v] != v) x = baseVertex_[canon_[v]];
       x.uv = out_.uvs[v];
       x.normal = out_.normals[v];
+      if (ctx_.colors) x.color = out_.colors[v];
+      if (ctx_.uvs1) x.uv1 = out_.uvs1[v];
       out_.positions[v] = x.displaced;
       out_.heights[v] = x.height;
     }
@@ -1045,6 +1059,8 @@ class Dicer {
     if (ctx_.normals) out_.normals.push_back(v.normal);
     out_.uvs.push_back(v.uv);
     out_.heights.push_back(v.height);
+    if (ctx_.colors) out_.colors.push_back(v.color);
+    if (ctx_.uvs1) out_.uvs1.push_back(v.uv1);
     return index;
   }
 

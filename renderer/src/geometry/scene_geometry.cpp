@@ -151,7 +151,8 @@ size_t SceneGeometry::meshBytes() const {
     const Mesh& m = *r.mesh;
     bytes += m.positions.size() * sizeof(glm::vec3) + m.normals.size() * sizeof(glm::vec3) +
              m.uvs.size() * sizeof(glm::vec2) + m.tangents.size() * sizeof(glm::vec4) +
-             m.indices.size() * sizeof(uint32_t) + m.heights.size() * sizeof(float);
+             m.indices.size() * sizeof(uint32_t) + m.heights.size() * sizeof(float) +
+             m.colors.size() * sizeof(glm::vec4) + m.uvs1.size() * sizeof(glm::vec2);
   }
   return bytes;
 }
@@ -183,6 +184,8 @@ void SceneGeometry::shadingPoint(const Hit& hit, const Ray& ray, ShadingPoint* s
     sp->uv =
         glm::vec2(phi * (0.5f * kInvPi) + 0.5f, std::acos(glm::clamp(n.y, -1.f, 1.f)) * kInvPi);
     sp->hasUV = true;
+    sp->uv1 = sp->uv;
+    sp->color = glm::vec4(1);
     sp->dpdu = glm::vec3(n.z, 0, -n.x) * (2 * kPi * r.radius);
     sp->dpdv = glm::cross(sp->dpdu, n);
     sp->frontFace = glm::dot(sp->wo, n) > 0;
@@ -190,10 +193,11 @@ void SceneGeometry::shadingPoint(const Hit& hit, const Ray& ray, ShadingPoint* s
     computeSurfaceDifferentials(ray, hit.t, sp);
     return;
   }
-  meshSurfaceAt(*r.mesh, r.instanced ? &r.toWorld : nullptr, r.normalToWorld, hit.prim, hit.b1,
-                hit.b2, sp);
+  const glm::mat4* toWorld = r.instanced ? &r.toWorld : nullptr;
+  meshSurfaceAt(*r.mesh, toWorld, r.normalToWorld, hit.prim, hit.b1, hit.b2, sp);
   sp->frontFace = glm::dot(sp->wo, sp->ng) > 0;
   computeSurfaceDifferentials(ray, hit.t, sp);
+  computeUv1Differentials(*r.mesh, toWorld, hit.prim, sp);
 }
 
 glm::vec3 SceneGeometry::smoothSurfacePoint(const Hit& hit, const glm::vec3& p) const {

@@ -138,6 +138,8 @@ class MeshLight final : public Light {
         tri.p[k] =
             rec.instanced ? glm::vec3(rec.toWorld * glm::vec4(m.positions[i], 1)) : m.positions[i];
         tri.uv[k] = m.uvs.empty() ? glm::vec2(0) : m.uvs[i];
+        tri.uv1[k] = m.uvs1.empty() ? tri.uv[k] : m.uvs1[i];
+        tri.color[k] = m.colors.empty() ? glm::vec4(1) : m.colors[i];
         tri.n[k] =
             m.normals.empty()
                 ? glm::vec3(0)
@@ -176,6 +178,8 @@ class MeshLight final : public Light {
     sp.wo = -s->wi;
     sp.uv = tri.uv[0] * b0 + tri.uv[1] * b1 + tri.uv[2] * b2;
     sp.hasUV = true;
+    sp.uv1 = tri.uv1[0] * b0 + tri.uv1[1] * b1 + tri.uv1[2] * b2;
+    sp.color = tri.color[0] * b0 + tri.color[1] * b1 + tri.color[2] * b2;
     sp.frontFace = glm::dot(sp.wo, tri.ng) > 0;
     sp.frame = Frame::fromNormal(tri.ng);
     s->L = material_->emission(sp);
@@ -194,7 +198,8 @@ class MeshLight final : public Light {
  private:
   struct Tri {
     glm::vec3 p[3], n[3];
-    glm::vec2 uv[3];
+    glm::vec2 uv[3], uv1[3];
+    glm::vec4 color[3];
     glm::vec3 ng;
   };
   std::vector<Tri> tris_;

@@ -111,6 +111,8 @@ void validateMesh(const Mesh& mesh) {
   checkAttribute(mesh, mesh.normals, "normal");
   checkAttribute(mesh, mesh.uvs, "texture coordinate");
   checkAttribute(mesh, mesh.tangents, "tangent");
+  checkAttribute(mesh, mesh.colors, "vertex colour");
+  checkAttribute(mesh, mesh.uvs1, "second texture coordinate");
   for (size_t i = 0; i < mesh.normals.size(); ++i) {
     // A zero normal turns into NaN shading frames; the loaders repair them before this.
     if (!(glm::dot(mesh.normals[i], mesh.normals[i]) > 0)) {

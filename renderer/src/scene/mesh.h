@@ -13,6 +13,8 @@ struct Mesh {
   std::vector<glm::vec3> normals;   // empty, or one per position (unit)
   std::vector<glm::vec2> uvs;       // empty, or one per position (glTF convention: v down)
   std::vector<glm::vec4> tangents;  // empty, or one per position (xyz, w = ±1 handedness)
+  std::vector<glm::vec4> colors;    // empty, or one per position: glTF COLOR_0, linear RGBA
+  std::vector<glm::vec2> uvs1;      // empty, or one per position: glTF TEXCOORD_1
   std::vector<uint32_t> indices;    // 3 per triangle
   // Diced meshes only: the height each vertex was displaced by (the geometry's share of the
   // relief, which the hybrid method's bump takes off its own).

@@ -48,6 +48,9 @@ void meshSurfaceAt(const Mesh& m, const glm::mat4* toWorld, const glm::mat3& nor
     uv2 = m.uvs[i2];
   }
   sp->uv = uv0 * b0 + uv1 * b1 + uv2 * b2;
+  sp->uv1 = m.uvs1.empty() ? sp->uv : m.uvs1[i0] * b0 + m.uvs1[i1] * b1 + m.uvs1[i2] * b2;
+  sp->color =
+      m.colors.empty() ? glm::vec4(1) : m.colors[i0] * b0 + m.colors[i1] * b1 + m.colors[i2] * b2;
 
   // ∂P/∂u, ∂P/∂v: solve e1 = du1·Pu + dv1·Pv, e2 = du2·Pu + dv2·Pv (section III of the CS300
   // course slides "Bump Mapping & Normal Mapping").
@@ -116,10 +119,35 @@ void meshSurfaceAt(const Mesh& m, const glm::mat4* toWorld, const glm::mat3& nor
   sp->frame = Frame::fromNormalTangent(ns, sp->dpdu);
 }
 
+namespace {
+
+// The UV step (du, dv) whose move along dpdu, dpdv best matches dp (least squares), for each
+// of dpdx and dpdy; false when dpdu and dpdv are (nearly) parallel.
+bool footprintInUv(const glm::vec3& dpdu, const glm::vec3& dpdv, const glm::vec3& dpdx,
+                   const glm::vec3& dpdy, glm::vec2* duvdx, glm::vec2* duvdy) {
+  const float a00 = glm::dot(dpdu, dpdu), a01 = glm::dot(dpdu, dpdv), a11 = glm::dot(dpdv, dpdv);
+  const float det = a00 * a11 - a01 * a01;
+  if (!(std::abs(det) > 1e-20f)) return false;
+  const float inv = 1.0f / det;
+  auto solve = [&](const glm::vec3& dp) {
+    const float b0 = glm::dot(dpdu, dp), b1 = glm::dot(dpdv, dp);
+    glm::vec2 d((a11 * b0 - a01 * b1) * inv, (a00 * b1 - a01 * b0) * inv);
+    // Clamp absurd footprints (grazing hits) so texture filters stay bounded.
+    for (int c = 0; c < 2; ++c) d[c] = std::isfinite(d[c]) ? glm::clamp(d[c], -1e8f, 1e8f) : 0;
+    return d;
+  };
+  *duvdx = solve(dpdx);
+  *duvdy = solve(dpdy);
+  return true;
+}
+
+}  // namespace
+
 void computeSurfaceDifferentials(const Ray& ray, float t, ShadingPoint* sp) {
   sp->hasDifferentials = false;
   sp->dpdx = sp->dpdy = glm::vec3(0);
   sp->dudx = sp->dudy = sp->dvdx = sp->dvdy = 0;
+  sp->duv1dx = sp->duv1dy = glm::vec2(0);
   const glm::vec3 n = sp->ng;
   if (ray.hasDifferentials) {
     // Intersect the offset rays with the tangent plane at p.
@@ -141,24 +169,37 @@ void computeSurfaceDifferentials(const Ray& ray, float t, ShadingPoint* sp) {
     return;
   }
   // Least-squares solve of dpdx = dpdu·dudx + dpdv·dvdx (and likewise for y).
-  const float a00 = glm::dot(sp->dpdu, sp->dpdu), a01 = glm::dot(sp->dpdu, sp->dpdv),
-              a11 = glm::dot(sp->dpdv, sp->dpdv);
-  const float det = a00 * a11 - a01 * a01;
-  if (!(std::abs(det) > 1e-20f)) return;
-  const float inv = 1.0f / det;
-  auto solve = [&](const glm::vec3& dp, float* du, float* dv) {
-    const float b0 = glm::dot(sp->dpdu, dp), b1 = glm::dot(sp->dpdv, dp);
-    *du = (a11 * b0 - a01 * b1) * inv;
-    *dv = (a00 * b1 - a01 * b0) * inv;
-    // Clamp absurd footprints (grazing hits) so texture filters stay bounded.
-    if (!std::isfinite(*du)) *du = 0;
-    if (!std::isfinite(*dv)) *dv = 0;
-    *du = glm::clamp(*du, -1e8f, 1e8f);
-    *dv = glm::clamp(*dv, -1e8f, 1e8f);
-  };
-  solve(sp->dpdx, &sp->dudx, &sp->dvdx);
-  solve(sp->dpdy, &sp->dudy, &sp->dvdy);
+  glm::vec2 duvdx, duvdy;
+  if (!footprintInUv(sp->dpdu, sp->dpdv, sp->dpdx, sp->dpdy, &duvdx, &duvdy)) return;
+  sp->dudx = duvdx.x;
+  sp->dvdx = duvdx.y;
+  sp->dudy = duvdy.x;
+  sp->dvdy = duvdy.y;
+  sp->duv1dx = duvdx;  // the second UV set's, until computeUv1Differentials knows better
+  sp->duv1dy = duvdy;
   sp->hasDifferentials = true;
+}
+
+void computeUv1Differentials(const Mesh& m, const glm::mat4* toWorld, uint32_t prim,
+                             ShadingPoint* sp) {
+  if (m.uvs1.empty() || !sp->hasDifferentials) return;
+  const uint32_t i0 = m.indices[3 * prim], i1 = m.indices[3 * prim + 1],
+                 i2 = m.indices[3 * prim + 2];
+  auto toW = [&](const glm::vec3& v) {
+    return toWorld ? glm::vec3(*toWorld * glm::vec4(v, 0)) : v;
+  };
+  const glm::vec3 e1 = toW(m.positions[i1] - m.positions[i0]),
+                  e2 = toW(m.positions[i2] - m.positions[i0]);
+  const glm::vec2 d1 = m.uvs1[i1] - m.uvs1[i0], d2 = m.uvs1[i2] - m.uvs1[i0];
+  const float det = d1.x * d2.y - d1.y * d2.x;
+  glm::vec2 duvdx(0), duvdy(0);
+  if (std::abs(det) > 1e-12f) {
+    const float inv = 1.0f / det;
+    const glm::vec3 dpdu1 = (e1 * d2.y - e2 * d1.y) * inv, dpdv1 = (e2 * d1.x - e1 * d2.x) * inv;
+    if (!footprintInUv(dpdu1, dpdv1, sp->dpdx, sp->dpdy, &duvdx, &duvdy)) duvdx = duvdy = {};
+  }
+  sp->duv1dx = duvdx;
+  sp->duv1dy = duvdy;
 }
 
 }  // namespace relief

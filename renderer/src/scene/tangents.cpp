@@ -392,6 +392,14 @@ void assignVertexTangents(Mesh& mesh, const std::vector<dvec3>& normals,
       }
       mesh.uvs.push_back(uv);
       mesh.tangents.push_back(t);
+      if (!mesh.colors.empty()) {
+        const glm::vec4 color = mesh.colors[v];
+        mesh.colors.push_back(color);
+      }
+      if (!mesh.uvs1.empty()) {
+        const glm::vec2 uv1 = mesh.uvs1[v];
+        mesh.uvs1.push_back(uv1);
+      }
       copies[v].push_back(target);
     }
     mesh.indices[c] = target;
