@@ -312,6 +312,55 @@ vec2 parseUvOffset(const json& spec, const std::string& where) {
   throw InputError(where + ": \"uv_offset\" must be [ou, ov], got " + quoteJson(s));
 }
 
+// An affine map of UV applied before the lookup (glTF's KHR_texture_transform, which the glTF
+// loader turns into one): uv' = linear · uv + offset; footprints go through `linear` alone.
+struct UvTransform {
+  glm::mat2 linear{1};
+  vec2 offset{0};
+  bool identity = true;
+};
+
+UvTransform parseUvTransform(const json& spec, const std::string& where) {
+  UvTransform t;
+  if (!spec.is_object() || !spec.contains("transform")) return t;
+  const json& m = spec["transform"];
+  const bool ok =
+      m.is_array() && m.size() == 6 && std::all_of(m.begin(), m.end(), [](const json& v) {
+        return v.is_number() && std::isfinite(v.get<double>());
+      });
+  if (!ok)
+    throw InputError(where + ": \"transform\" must be [a, b, c, d, e, f] (u' = a·u + b·v + c, " +
+                     "v' = d·u + e·v + f), got " + quoteJson(m));
+  // glm is column-major: linear[col][row].
+  t.linear = glm::mat2(m[0].get<float>(), m[3].get<float>(), m[1].get<float>(), m[4].get<float>());
+  t.offset = vec2(m[2].get<float>(), m[5].get<float>());
+  t.identity = t.linear == glm::mat2(1) && t.offset == vec2(0);
+  return t;
+}
+
+// "factor": a number, [r, g, b] or [r, g, b, a] multiplying every value (glTF's baseColorFactor
+// over a baseColorTexture); alpha 1 when not given.
+vec4 parseFactor(const json& spec, const std::string& where) {
+  if (!spec.is_object() || !spec.contains("factor")) return vec4(1);
+  const json& f = spec["factor"];
+  auto finite = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()); };
+  if (finite(f)) return vec4(vec3(f.get<float>()), 1);
+  if (f.is_array() && (f.size() == 3 || f.size() == 4) && std::all_of(f.begin(), f.end(), finite))
+    return vec4(f[0].get<float>(), f[1].get<float>(), f[2].get<float>(),
+                f.size() == 4 ? f[3].get<float>() : 1.0f);
+  throw InputError(where + ": \"factor\" must be a number, [r, g, b] or [r, g, b, a], got " +
+                   quoteJson(f));
+}
+
+int parseTexCoordSet(const json& spec, const std::string& where) {
+  if (!spec.is_object() || !spec.contains("texcoord")) return 0;
+  const json& c = spec["texcoord"];
+  if (!c.is_number_integer() || (c.get<int>() != 0 && c.get<int>() != 1))
+    throw InputError(where + ": \"texcoord\" must be 0 (the first UV set) or 1 (the second), got " +
+                     quoteJson(c));
+  return c.get<int>();
+}
+
 class ConstantTexture final : public Texture {
  public:
   explicit ConstantTexture(const Color& c) : value_(c, 1.0f) {}
@@ -324,12 +373,24 @@ class ConstantTexture final : public Texture {
 
 class ImageTexture final : public Texture {
  public:
-  ImageTexture(const ImageLookup& lookup, bool decodeAfterFilter, int alphaIndex)
-      : lookup_(lookup), decodeAfterFilter_(decodeAfterFilter), alphaIndex_(alphaIndex) {}
+  ImageTexture(const ImageLookup& lookup, bool decodeAfterFilter, int alphaIndex,
+               const UvTransform& transform, int texCoordSet, const vec4& factor)
+      : lookup_(lookup),
+        decodeAfterFilter_(decodeAfterFilter),
+        alphaIndex_(alphaIndex),
+        transform_(transform),
+        texCoordSet_(texCoordSet),
+        factor_(factor) {}
+
+  int texCoordSet() const override { return texCoordSet_; }
 
   vec4 eval(const vec2& uv, const vec2& duvdx, const vec2& duvdy) const override {
     float v[4] = {0, 0, 0, 1};
-    lookup_.lookup(uv, duvdx, duvdy, v);
+    if (transform_.identity)
+      lookup_.lookup(uv, duvdx, duvdy, v);
+    else
+      lookup_.lookup(transform_.linear * uv + transform_.offset, transform_.linear * duvdx,
+                     transform_.linear * duvdy, v);
     vec4 out;
     switch (lookup_.nchannels) {
       case 1:
@@ -347,13 +408,16 @@ class ImageTexture final : public Texture {
     }
     if (decodeAfterFilter_)
       for (int c = 0; c < 3; ++c) out[c] = srgbToLinear(out[c]);
-    return out;
+    return out * factor_;
   }
 
  private:
   ImageLookup lookup_;
   bool decodeAfterFilter_;
   int alphaIndex_;
+  UvTransform transform_;
+  int texCoordSet_ = 0;
+  vec4 factor_{1};
 };
 
 }  // namespace
@@ -547,8 +611,9 @@ std::unique_ptr<Texture> makeImageTexture(const json& spec, bool srgb,
     lookup.nchannels = 1;
   }
   lookup.enableFastPath();
-  return std::make_unique<ImageTexture>(lookup, decodeAfterFilter,
-                                        channel >= 0 ? -1 : spec0.alpha_channel);
+  return std::make_unique<ImageTexture>(
+      lookup, decodeAfterFilter, channel >= 0 ? -1 : spec0.alpha_channel,
+      parseUvTransform(spec, where), parseTexCoordSet(spec, where), parseFactor(spec, where));
 }
 
 }  // namespace relief

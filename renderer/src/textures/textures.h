@@ -17,7 +17,11 @@ std::unique_ptr<Texture> makeConstantTexture(const Color& value);
 
 // Opens an image texture. spec: {"texture": "file.png", "wrap": "periodic"|"clamp"|"black",
 // "channel": 0.. (pick one channel into RGB), "uv_scale": [su, sv], "uv_offset": [ou, ov]}: the
-// image is looked up at uv·uv_scale + uv_offset. `srgb` decodes 8-bit
+// image is looked up at uv·uv_scale + uv_offset; "transform": [a, b, c, d, e, f] first maps
+// uv to (a·u + b·v + c, d·u + e·v + f) and the footprint by its linear part (glTF's
+// KHR_texture_transform); "texcoord": 0 | 1 names the UV set bsdf::lookup passes (the
+// mesh's second one, TEXCOORD_1, for 1); "factor": a number, [r, g, b] or [r, g, b, a]
+// multiplies the (linear) result. `srgb` decodes 8-bit
 // sRGB to linear (colour textures); data textures (normals, roughness) read as stored.
 // Throws InputError naming `where` and the file when it is missing or unreadable.
 // Details: "wrap" also accepts "mirror"; with `srgb`, any integer-coded file (8/16-bit
