@@ -11,7 +11,8 @@ target_link_libraries(relief_material_helpers INTERFACE relief_plugin_api)
 
 set(RELIEF_PLUGINS "" CACHE INTERNAL "names of the material plugins")
 # The plugins, by name: NAME.cpp builds NAME.so, and NAME is what scenes write.
-set(RELIEF_PLUGIN_NAMES bump conductor dielectric diffuse emissive normalmap parallax plastic pom)
+set(RELIEF_PLUGIN_NAMES bump conductor dielectric diffuse emissive gltf_pbr normalmap parallax
+    plastic pom)
 foreach(name ${RELIEF_PLUGIN_NAMES})
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp)
   add_library(plugin_${name} MODULE ${src})

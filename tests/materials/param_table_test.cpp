@@ -22,9 +22,9 @@ namespace {
 
 using nlohmann::json;
 
-const std::vector<std::string> kShippedPlugins = {"bump",     "conductor", "dielectric",
-                                                  "diffuse",  "emissive",  "normalmap",
-                                                  "parallax", "plastic",   "pom"};
+const std::vector<std::string> kShippedPlugins = {"bump",     "conductor", "dielectric", "diffuse",
+                                                  "emissive", "gltf_pbr",  "normalmap",  "parallax",
+                                                  "plastic",  "pom"};
 
 // Every plugin module in the build tree's plugin folder: the shipped ones and any added later.
 std::vector<std::string> builtPlugins() {

@@ -16,9 +16,8 @@
 namespace relief::test {
 namespace {
 
-const char* const kShippedPlugins[] = {"bump",     "conductor", "dielectric",
-                                       "diffuse",  "emissive",  "normalmap",
-                                       "parallax", "plastic",   "pom"};
+const char* const kShippedPlugins[] = {"bump",     "conductor", "dielectric", "diffuse", "emissive",
+                                       "gltf_pbr", "normalmap", "parallax",   "plastic", "pom"};
 
 // A table row as formatPluginDoc prints it: "| `name` | ...".
 std::string rowOf(const std::string& name) {
