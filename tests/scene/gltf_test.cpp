@@ -292,29 +292,37 @@ class GltfTest : public testing::Test {
     ASSERT_EQ(content.materials.size(), 5u);
     const json& painted = content.materials[0];
     ASSERT_EQ(painted.value("type", ""), "normalmap") << painted.dump(2);
-    const std::string albedo = painted["material"]["color"]["texture"];
+    const std::string albedo = painted["material"]["base_color"]["texture"];
     const std::string normal = painted["normals"]["texture"];
-    const std::string mr = content.materials[3]["roughness"]["texture"];
+    const std::string mr = content.materials[3]["metallic_roughness"]["texture"];
     const json expectedPainted = {{"type", "normalmap"},
                                   {"normals", {{"texture", normal}, {"wrap", "periodic"}}},
                                   {"scale", 0.5},
                                   {"material",
-                                   {{"type", "plastic"},
-                                    {"color", {{"texture", albedo}, {"wrap", "clamp"}}},
-                                    {"roughness", 0.25},
-                                    {"ior", 1.5}}}};
+                                   {{"type", "gltf_pbr"},
+                                    {"base_color", {{"texture", albedo}, {"wrap", "clamp"}}},
+                                    {"metallic", 0.0},
+                                    {"roughness", 0.25}}}};
     EXPECT_EQ(painted, expectedPainted) << painted.dump(2);
-    EXPECT_EQ(content.materials[1],
-              (json{{"type", "conductor"}, {"color", {1.0, 0.75, 0.25}}, {"roughness", 0.5}}))
+    EXPECT_EQ(content.materials[1], (json{{"type", "gltf_pbr"},
+                                          {"base_color", {1.0, 0.75, 0.25}},
+                                          {"metallic", 1.0},
+                                          {"roughness", 0.5}}))
         << content.materials[1].dump();
-    EXPECT_EQ(content.materials[2], (json{{"type", "emissive"}, {"radiance", {4.0, 2.0, 1.0}}}))
+    // Emission is added to the surface (which keeps its BSDF), no longer replacing it.
+    EXPECT_EQ(content.materials[2], (json{{"type", "gltf_pbr"},
+                                          {"base_color", {1.0, 1.0, 1.0}},
+                                          {"metallic", 1.0},
+                                          {"roughness", 1.0},
+                                          {"emission", {4.0, 2.0, 1.0}}}))
         << content.materials[2].dump();
-    // metallicFactor 1 × mean blue 64/255 < 0.5: plastic, roughness from channel G.
+    // The metallicRoughness texture is read per texel by the plugin (G roughness, B metallic).
     EXPECT_EQ(content.materials[3],
-              (json{{"type", "plastic"},
-                    {"color", {1.0, 1.0, 1.0}},
-                    {"roughness", {{"texture", mr}, {"wrap", "periodic"}, {"channel", 1}}},
-                    {"ior", 1.5}}))
+              (json{{"type", "gltf_pbr"},
+                    {"base_color", {1.0, 1.0, 1.0}},
+                    {"metallic", 1.0},
+                    {"roughness", 1.0},
+                    {"metallic_roughness", {{"texture", mr}, {"wrap", "periodic"}}}}))
         << content.materials[3].dump();
     EXPECT_EQ(content.materials[4], (json{{"type", "diffuse"}, {"color", {0.8, 0.8, 0.8}}}));
 

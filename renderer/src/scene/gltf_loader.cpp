@@ -5,12 +5,11 @@
 // OpenImageIO reads them later by path, so embedded ones are spilled to a cache folder.
 #include "scene/gltf_loader.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
 #include <tiny_gltf.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -313,8 +312,9 @@ class GltfImporter {
   GltfContent run() {
     parse();
     for (const std::string& name : model_.extensionsRequired) {
-      static const std::set<std::string> supported = {"KHR_mesh_quantization",
-                                                      "KHR_materials_emissive_strength"};
+      static const std::set<std::string> supported = {
+          "KHR_mesh_quantization", "KHR_materials_emissive_strength", "KHR_materials_ior",
+          "KHR_materials_specular", "KHR_texture_transform"};
       if (!supported.count(name)) fail("requires the unsupported glTF extension " + name);
     }
     for (size_t i = 0; i < model_.materials.size(); ++i) {
@@ -594,6 +594,29 @@ class GltfImporter {
     return result;
   }
 
+  // COLOR_0: RGB or RGBA (alpha 1), float or normalized unsigned byte/short (the spec requires
+  // "normalized": true; a file that leaves it out is decoded as if it said so).
+  std::vector<glm::vec4> readColors(int index, const std::string& what) const {
+    if (index < 0 || size_t(index) >= model_.accessors.size())
+      fail(what + " refers to accessor " + std::to_string(index) + ", which does not exist");
+    const tinygltf::Accessor& accessor = model_.accessors[size_t(index)];
+    const int type = accessor.componentType;
+    if (type != TINYGLTF_COMPONENT_TYPE_FLOAT && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT)
+      fail(what + " must be float, unsigned byte or unsigned short");
+    const int components = componentCount(accessor.type);
+    if (components != 3 && components != 4) fail(what + " must be a VEC3 or a VEC4");
+    const std::vector<float> flat = readAccessor<float>(index, components, what);
+    const float scale = accessor.normalized || type == TINYGLTF_COMPONENT_TYPE_FLOAT ? 1.0f
+                        : type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE              ? 1.0f / 255
+                                                                                     : 1.0f / 65535;
+    std::vector<glm::vec4> colors(flat.size() / size_t(components), glm::vec4(1));
+    for (size_t i = 0; i < colors.size(); ++i)
+      for (int c = 0; c < components; ++c)
+        colors[i][c] = flat[i * size_t(components) + size_t(c)] * scale;
+    return colors;
+  }
+
   // ---- Meshes --------------------------------------------------------------------------
 
   int64_t primitiveMesh(size_t meshIndex, size_t primitiveIndex) {
@@ -639,6 +662,13 @@ class GltfImporter {
     readAttribute("NORMAL", mesh.normals);
     readAttribute("TEXCOORD_0", mesh.uvs);
     readAttribute("TANGENT", mesh.tangents);
+    readAttribute("TEXCOORD_1", mesh.uvs1);
+    if (attribute("COLOR_0") >= 0) {
+      mesh.colors = readColors(attribute("COLOR_0"), mesh.name + " COLOR_0");
+      if (mesh.colors.size() != vertexCount)
+        throw InputError(mesh.name + ": COLOR_0 has " + std::to_string(mesh.colors.size()) +
+                         " elements but POSITION has " + std::to_string(vertexCount));
+    }
 
     std::vector<uint32_t> order;
     if (primitive.indices >= 0) {
@@ -755,16 +785,13 @@ class GltfImporter {
     }
   }
 
-  // {"texture": absolute path, "wrap": mode}, or null when the texture has no usable image.
+  // {"texture": absolute path, "wrap": mode} with "texcoord": 1 for the second UV set and
+  // "transform" for KHR_texture_transform, or null when the texture has no usable image.
   json textureSpec(int textureIndex, int texCoord, const tinygltf::ExtensionMap& extensions,
                    const std::string& what) {
     if (textureIndex < 0 || size_t(textureIndex) >= model_.textures.size()) {
       fail(what + " refers to texture " + std::to_string(textureIndex) + ", which does not exist");
     }
-    if (texCoord != 0)
-      warn(what + " uses TEXCOORD_" + std::to_string(texCoord) + "; using TEXCOORD_0");
-    if (extensions.count("KHR_texture_transform"))
-      warn(what + ": KHR_texture_transform is ignored");
     const tinygltf::Texture& texture = model_.textures[size_t(textureIndex)];
     if (texture.source < 0 || size_t(texture.source) >= model_.images.size()) {
       warn(what + ": texture " + std::to_string(textureIndex) +
@@ -781,7 +808,50 @@ class GltfImporter {
       }
     }
     spec["wrap"] = wrap;
+    if (auto it = extensions.find("KHR_texture_transform"); it != extensions.end())
+      addTextureTransform(it->second, what, &spec, &texCoord);
+    if (texCoord == 1) {
+      spec["texcoord"] = 1;
+    } else if (texCoord != 0) {
+      warn(what + " uses TEXCOORD_" + std::to_string(texCoord) + "; using TEXCOORD_0");
+    }
     return spec;
+  }
+
+  // KHR_texture_transform as the host's "transform" (u' = a·u + b·v + c, v' = d·u + e·v + f):
+  // T(offset) · R(rotation) · S(scale), where R = [cos sin; −sin cos] turns the UVs
+  // counter-clockwise as seen with v pointing down. The extension's GLSL listing has the
+  // opposite sign; KhronosGroup/glTF issue #1563 corrects it to this one, which three.js,
+  // Babylon.js, Blender and the TextureTransformTest sample model agree on.
+  // Its texCoord overrides the textureInfo's.
+  void addTextureTransform(const tinygltf::Value& ext, const std::string& what, json* spec,
+                           int* texCoord) const {
+    const auto pair = [&](const char* key, double def) -> std::array<double, 2> {
+      if (!ext.Has(key)) return {def, def};
+      const tinygltf::Value& v = ext.Get(key);
+      if (!v.IsArray() || v.ArrayLen() != 2 || !v.Get(0).IsNumber() || !v.Get(1).IsNumber())
+        fail(what + ": KHR_texture_transform " + key + " must be two numbers");
+      return {v.Get(0).GetNumberAsDouble(), v.Get(1).GetNumberAsDouble()};
+    };
+    const std::array<double, 2> offset = pair("offset", 0), scale = pair("scale", 1);
+    double rotation = 0;
+    if (ext.Has("rotation")) {
+      if (!ext.Get("rotation").IsNumber())
+        fail(what + ": KHR_texture_transform rotation must be a number");
+      rotation = ext.Get("rotation").GetNumberAsDouble();
+    }
+    if (ext.Has("texCoord") && ext.Get("texCoord").IsInt())
+      *texCoord = ext.Get("texCoord").Get<int>();
+    if (offset == std::array<double, 2>{0, 0} && scale == std::array<double, 2>{1, 1} &&
+        rotation == 0)
+      return;
+    const double c = std::cos(rotation), s = std::sin(rotation);
+    const json matrix = {scale[0] * c,  scale[1] * s, offset[0],
+                         -scale[0] * s, scale[1] * c, offset[1]};
+    for (const json& v : matrix)
+      if (!std::isfinite(v.get<double>()))
+        fail(what + ": KHR_texture_transform has non-finite values");
+    (*spec)["transform"] = matrix;
   }
 
   std::string imagePath(size_t index) {
@@ -837,91 +907,127 @@ class GltfImporter {
     }
   }
 
-  // Mean of the metallicRoughness texture's blue channel (metalness), used only to choose
-  // between the conductor and the plastic plugin for the whole material.
-  std::optional<float> meanMetalness(const std::string& file) const {
-    OIIO::ImageBuf buffer(file);
-    if (!buffer.read(0, 0, true, OIIO::TypeDesc::FLOAT)) return std::nullopt;
-    const OIIO::ImageBufAlgo::PixelStats stats = OIIO::ImageBufAlgo::computePixelStats(buffer);
-    if (stats.avg.empty()) return std::nullopt;
-    return float(stats.avg[std::min<size_t>(2, stats.avg.size() - 1)]);
+  // A textureInfo's texture spec (null when unusable); `what` names it in messages.
+  template <class Info>
+  json textureOf(const Info& info, const std::string& what) {
+    return textureSpec(info.index, info.texCoord, info.extensions, what);
+  }
+
+  // baseColorFactor, or baseColorTexture times it ("factor" when not 1).
+  json baseColorSpec(const tinygltf::PbrMetallicRoughness& pbr, const std::string& what) {
+    std::vector<double> factor = pbr.baseColorFactor;
+    factor.resize(4, 1.0);
+    const json color = {factor[0], factor[1], factor[2]};
+    if (pbr.baseColorTexture.index < 0) return color;
+    json texture = textureOf(pbr.baseColorTexture, what + " baseColorTexture");
+    if (texture.is_null()) return color;
+    if (factor != std::vector<double>{1, 1, 1, 1}) texture["factor"] = factor;
+    return texture;
+  }
+
+  // The specification's metallic-roughness material, emission added.
+  json pbrSpec(const tinygltf::Material& material, const std::string& what) {
+    const tinygltf::PbrMetallicRoughness& pbr = material.pbrMetallicRoughness;
+    json spec = {{"type", "gltf_pbr"},
+                 {"base_color", baseColorSpec(pbr, what)},
+                 {"metallic", pbr.metallicFactor},
+                 {"roughness", pbr.roughnessFactor}};
+    if (pbr.metallicRoughnessTexture.index >= 0) {
+      json texture = textureOf(pbr.metallicRoughnessTexture, what + " metallicRoughnessTexture");
+      if (!texture.is_null()) spec["metallic_roughness"] = texture;  // G roughness, B metallic
+    }
+    std::vector<double> emissive = material.emissiveFactor;
+    emissive.resize(3, 0.0);
+    const double strength =
+        numberIn(material.extensions, "KHR_materials_emissive_strength", "emissiveStrength", 1.0);
+    if (std::max({emissive[0], emissive[1], emissive[2]}) * strength > 0) {
+      spec["emission"] = {emissive[0] * strength, emissive[1] * strength, emissive[2] * strength};
+      if (material.emissiveTexture.index >= 0) {
+        json texture = textureOf(material.emissiveTexture, what + " emissiveTexture");
+        if (!texture.is_null()) spec["emission_texture"] = texture;
+      }
+    }
+    if (material.extensions.count("KHR_materials_ior")) spec["ior"] = materialIor(material, what);
+    if (auto it = material.extensions.find("KHR_materials_specular");
+        it != material.extensions.end()) {
+      spec["specular"] = std::clamp(
+          numberIn(material.extensions, "KHR_materials_specular", "specularFactor", 1.0), 0.0, 1.0);
+      if (it->second.Has("specularTexture") || it->second.Has("specularColorTexture") ||
+          it->second.Has("specularColorFactor"))
+        warn(what +
+             ": KHR_materials_specular's textures and colour are ignored (its factor is used)");
+    }
+    return spec;
+  }
+
+  // extensions[extension][key] when it is a number, else `def`.
+  static double numberIn(const tinygltf::ExtensionMap& extensions, const char* extension,
+                         const char* key, double def) {
+    auto it = extensions.find(extension);
+    if (it == extensions.end() || !it->second.Has(key) || !it->second.Get(key).IsNumber())
+      return def;
+    return it->second.Get(key).GetNumberAsDouble();
+  }
+
+  double materialIor(const tinygltf::Material& material, const std::string& what) const {
+    const double ior = numberIn(material.extensions, "KHR_materials_ior", "ior", 1.5);
+    if (ior >= 1 && std::isfinite(ior)) return ior;
+    warn(what + ": KHR_materials_ior " + std::to_string(ior) + " is below 1; using 1.5");
+    return 1.5;
+  }
+
+  // KHR_materials_transmission with a factor of at least 0.5 and no texture: relief's glass,
+  // tinted by the base colour — an approximation (no diffuse part, no thin walls, no
+  // per-texel transmission); null otherwise.
+  json transmissionSpec(const tinygltf::Material& material, const std::string& what) {
+    auto it = material.extensions.find("KHR_materials_transmission");
+    if (it == material.extensions.end()) return nullptr;
+    const double factor =
+        numberIn(material.extensions, "KHR_materials_transmission", "transmissionFactor", 0.0);
+    if (factor < 0.5 || it->second.Has("transmissionTexture")) {
+      if (factor > 0)
+        warn(what + ": KHR_materials_transmission " +
+             (it->second.Has("transmissionTexture") ? std::string("with a texture") : "below 0.5") +
+             " is ignored (rendered opaque)");
+      return nullptr;
+    }
+    warn(what +
+         ": KHR_materials_transmission is approximated by relief's 'dielectric' (glass "
+         "tinted by the base colour)");
+    const tinygltf::PbrMetallicRoughness& pbr = material.pbrMetallicRoughness;
+    return {
+        {"type", "dielectric"},
+        {"ior", material.extensions.count("KHR_materials_ior") ? materialIor(material, what) : 1.5},
+        {"roughness", pbr.roughnessFactor},
+        {"transmittance", baseColorSpec(pbr, what)}};
   }
 
   json materialSpec(const tinygltf::Material& material, int index) {
     const std::string what = "material " + std::to_string(index) +
                              (material.name.empty() ? "" : " '" + material.name + "'");
-    const tinygltf::PbrMetallicRoughness& pbr = material.pbrMetallicRoughness;
-    std::vector<double> factor = pbr.baseColorFactor;
-    factor.resize(4, 1.0);
-    json color = {factor[0], factor[1], factor[2]};
-    if (pbr.baseColorTexture.index >= 0) {
-      json texture = textureSpec(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord,
-                                 pbr.baseColorTexture.extensions, what + " baseColorTexture");
-      if (!texture.is_null()) {
-        if (factor[0] != 1 || factor[1] != 1 || factor[2] != 1) {
-          warn(what + ": baseColorFactor times a texture is not supported; using the texture");
-        }
-        color = texture;
-      }
-    }
-
-    json roughness = pbr.roughnessFactor;
-    double metallic = pbr.metallicFactor;
-    if (pbr.metallicRoughnessTexture.index >= 0) {
-      json texture =
-          textureSpec(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
-                      pbr.metallicRoughnessTexture.extensions, what + " metallicRoughnessTexture");
-      if (!texture.is_null()) {
-        if (pbr.roughnessFactor != 1) {
-          warn(what + ": roughnessFactor times a texture is not supported; using the texture");
-        }
-        if (metallic > 0) {
-          if (auto mean = meanMetalness(texture["texture"])) {
-            metallic *= *mean;
-          } else {
-            warn(what + ": cannot read " + texture["texture"].get<std::string>() +
-                 " to estimate metalness; using metallicFactor");
-          }
-        }
-        texture["channel"] = 1;  // glTF: G = roughness, B = metalness
-        roughness = texture;
-      }
-    }
-
-    json spec =
-        metallic >= 0.5
-            ? json{{"type", "conductor"}, {"color", color}, {"roughness", roughness}}
-            : json{{"type", "plastic"}, {"color", color}, {"roughness", roughness}, {"ior", 1.5}};
+    json spec = transmissionSpec(material, what);
+    if (spec.is_null()) spec = pbrSpec(material, what);
+    // occlusionTexture is not applied: a path tracer computes its own occlusion.
     if (material.normalTexture.index >= 0) {
-      json normals = textureSpec(material.normalTexture.index, material.normalTexture.texCoord,
-                                 material.normalTexture.extensions, what + " normalTexture");
+      json normals = textureOf(material.normalTexture, what + " normalTexture");
       if (!normals.is_null()) {
+        if (normals.value("texcoord", 0) != 0)
+          warn(what + ": normalTexture uses TEXCOORD_1; normal maps are looked up in TEXCOORD_0");
+        normals.erase("texcoord");
         spec = {{"type", "normalmap"},
                 {"normals", normals},
                 {"scale", material.normalTexture.scale},
                 {"material", spec}};
       }
     }
-
-    std::vector<double> emissive = material.emissiveFactor;
-    emissive.resize(3, 0.0);
-    double strength = 1;
+    static const std::set<std::string> mapped = {"KHR_materials_emissive_strength",
+                                                 "KHR_materials_ior", "KHR_materials_specular",
+                                                 "KHR_materials_transmission"};
     for (const auto& [name, value] : material.extensions) {
-      if (name == "KHR_materials_emissive_strength") {
-        if (value.Has("emissiveStrength") && value.Get("emissiveStrength").IsNumber()) {
-          strength = value.Get("emissiveStrength").GetNumberAsDouble();
-        }
-      } else {
+      if (name == "KHR_materials_clearcoat")
+        warn(what + ": KHR_materials_clearcoat is ignored (no clear coat over glTF materials)");
+      else if (!mapped.count(name))
         warn(what + ": extension " + name + " is ignored");
-      }
-    }
-    if (std::max({emissive[0], emissive[1], emissive[2]}) * strength > 0) {
-      if (material.emissiveTexture.index >= 0) {
-        warn(what + ": emissiveTexture is ignored (constant emissiveFactor radiance)");
-      }
-      spec = {
-          {"type", "emissive"},
-          {"radiance", {emissive[0] * strength, emissive[1] * strength, emissive[2] * strength}}};
     }
     if (material.alphaMode != "OPAQUE")
       warn(what + ": alphaMode " + material.alphaMode + " is ignored");

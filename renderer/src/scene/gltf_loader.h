@@ -29,17 +29,24 @@ struct GltfContent {
 };
 
 // Loads `path` (.gltf or .glb, told apart by the binary magic). Meshes are named
-// "<path>: mesh '<name>' primitive <i>" and pass validateMesh. Materials:
-//   metallic ≥ 0.5 → {"type": "conductor", "color": C, "roughness": R}
-//   otherwise      → {"type": "plastic", "color": C, "roughness": R, "ior": 1.5}
-//   emissive       → {"type": "emissive", "radiance": E·strength} (replaces the above)
-//   normalTexture  → {"type": "normalmap", "normals": {...}, "scale": s, "material": base}
-//   no material    → {"type": "diffuse", "color": [0.8, 0.8, 0.8]} (appended once)
-// C is baseColorFactor (rgb) or {"texture": file} when a baseColorTexture exists; R is
-// roughnessFactor (glTF's perceptual roughness, unchanged) or {"texture": file,
-// "channel": 1}. With a metallicRoughnessTexture the metallic decision uses
-// metallicFactor × the texture's mean blue channel. Texture files are absolute paths;
-// images embedded in a .glb or as data URIs are written once to
+// "<path>: mesh '<name>' primitive <i>" and pass validateMesh; COLOR_0 becomes Mesh::colors
+// (RGB or RGBA, normalized integers decoded), TEXCOORD_1 Mesh::uvs1. Materials:
+//   metallic-roughness → {"type": "gltf_pbr", "base_color": C, "metallic": m, "roughness": r,
+//                         "metallic_roughness": T, "emission": E·strength,
+//                         "emission_texture": T, "ior": n, "specular": s}
+//   KHR_materials_transmission ≥ 0.5, no texture
+//                      → {"type": "dielectric", "ior": n, "roughness": r, "transmittance": C}
+//                        (warned as an approximation)
+//   normalTexture      → {"type": "normalmap", "normals": T, "scale": s, "material": base}
+//   no material        → {"type": "diffuse", "color": [0.8, 0.8, 0.8]} (appended once)
+// C is baseColorFactor (rgb), or the baseColorTexture's T with "factor": baseColorFactor when
+// that is not 1; m and r are the factors, which the plugin multiplies by the metallicRoughness
+// texture's B and G channels; emission, ior and specular appear only when the file gives them.
+// occlusionTexture is not applied (a path tracer computes its own occlusion); clearcoat and
+// other extensions are warned about and ignored. A texture T is {"texture": file, "wrap": mode},
+// with "texcoord": 1 when it reads TEXCOORD_1 and "transform": [a, b, c, d, e, f] for
+// KHR_texture_transform (see addTextureTransform for the rotation's sign). Texture files are
+// absolute paths; images embedded in a .glb or as data URIs are written once to
 // $TMPDIR/relief-gltf-<hash of path, size and mtime>/image<N>.<ext>. Sampler wrap modes map
 // to "wrap": "periodic" | "clamp" | "mirror".
 // Throws InputError naming the file: missing or unreadable, malformed JSON or binary (with
