@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "geometry/scene_geometry.h"
+#include "render/camera.h"
 #include "scene/procedural.h"
 #include "textures/textures.h"
 
