@@ -95,7 +95,8 @@ TEST(RegressSuite, ShippedReferencesArePresentAndCurrent) {
       EXPECT_GT(ref->data.filmToReplicaVariance, 0) << c.name;
   }
   for (const auto& entry : fs::directory_iterator(refs)) bytes += entry.file_size();
-  EXPECT_LT(bytes, 3u << 20) << "references stay small in git";
+  // 26 references (quick and nightly cases), 3.2 MB in all: a few MB in git.
+  EXPECT_LT(bytes, 4u << 20) << "references stay small in git";
 }
 
 class RegressSuiteFiles : public ::testing::Test {
