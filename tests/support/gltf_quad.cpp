@@ -52,7 +52,9 @@ tinygltf::Material quadMaterial(const GltfQuad& quad, int texture) {
   material.alphaMode = quad.alphaMode;
   material.alphaCutoff = quad.alphaCutoff;
   material.doubleSided = quad.doubleSided;
-  material.pbrMetallicRoughness.baseColorFactor = {1, 1, 1, quad.alpha};
+  // Black, so that the quad (gltf_pbr: a rough metal by glTF's defaults) reflects almost
+  // nothing of the sky and reads as its own faint emission.
+  material.pbrMetallicRoughness.baseColorFactor = {0, 0, 0, quad.alpha};
   material.pbrMetallicRoughness.baseColorTexture.index = texture;
   material.emissiveFactor = {quad.emission, quad.emission, quad.emission};
   return material;
